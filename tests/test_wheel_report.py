@@ -104,7 +104,7 @@ def test_fe_vs_measured_matches_a_missing_label_to_the_nearest_mode():
 
 def test_bad_parameter_is_a_model_error(tmp_path):
     assert main(["wheel-report", "--out", str(tmp_path), "--parameters", "no_such_dimension"]) == 2
-    with pytest.raises(ModelError, match="max_nfev"):
+    with pytest.raises(ModelError, match="max-nfev"):
         from types import SimpleNamespace
 
         from workbench.commands.wheel_report import run

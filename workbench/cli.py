@@ -1,7 +1,8 @@
 """Command line: ``workbench data list``, ``workbench data show NAME|PATH`` (and the model commands).
 
 A file that breaks a validation rule prints the DataError's problems (no traceback) and exits with code 2; a
-physically invalid model input (ModelError) likewise.
+physically invalid model input (ModelError) and an option outside its range (OptionError, checked before any work)
+likewise.
 """
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import difflib
 import sys
 from pathlib import Path
 
-from .errors import DataError, ModelError, Problem
+from .errors import DataError, ModelError, OptionError, Problem
 
 __all__ = ["main"]
 
@@ -120,6 +121,9 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except DataError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OptionError as exc:
+        print(f"error: invalid option {exc}", file=sys.stderr)
         return 2
     except ModelError as exc:
         print(f"error: invalid model input: {exc}", file=sys.stderr)

@@ -3,15 +3,16 @@
 ``DataError`` is raised by the loaders: it holds every problem found in a file (not just the first), each with the
 file, the row as numbered in the file (1-based physical line for text files, record number for UFF), the column,
 the offending value and the rule it breaks.  ``ModelError`` is raised by model functions for physically invalid
-input and names the argument.  ``OutputError`` (a ``DataError``) is raised for an output path that cannot become a
-complete output directory, before any work is done.
+input and names the argument; ``OptionError`` (a ``ModelError``) names a command-line option outside its range.
+``OutputError`` (a ``DataError``) is raised for an output path that cannot become a complete output directory,
+before any work is done.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-__all__ = ["WorkbenchError", "DataError", "ModelError", "OutputError", "Problem"]
+__all__ = ["WorkbenchError", "DataError", "ModelError", "OptionError", "OutputError", "Problem"]
 
 
 class WorkbenchError(Exception):
@@ -79,6 +80,11 @@ class ModelError(WorkbenchError, ValueError):
     def __init__(self, argument: str, message: str):
         self.argument = argument
         super().__init__(f"{argument}: {message}")
+
+
+class OptionError(ModelError):
+    """A command-line option outside its range, or asking for more work than a command accepts; ``argument`` is
+    the option as typed (``--df``)."""
 
 
 class OutputError(DataError):

@@ -14,8 +14,18 @@ def case_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--stationary", action="store_true", help="non-rotating wheel (Omega = 0)")
 
 
+def check_case_options(args) -> None:
+    """Range-check the case options before any work (``workbench.commands._options``)."""
+    from ._options import in_range, number
+    in_range("--kh", args.kh, "kh")
+    in_range("--speed", args.speed, "speed", per_si=3.6, unit="km/h")
+    number("--diameter", args.diameter, low=300.0, high=1500.0, unit="mm",
+           why="railway wheels are 0.3 to 1.5 m in diameter")
+
+
 def case_from(args):
     from ..case import paper_case
+    check_case_options(args)
     from ..io import load_wheel_modes
     over = {}
     if args.wheel_modes is not None:

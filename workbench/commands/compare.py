@@ -4,7 +4,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ._case import case_arguments, case_from
+from ._case import case_arguments, case_from, check_case_options
+from ._options import output
 
 
 def register(sub) -> None:
@@ -17,13 +18,19 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    check_case_options(args)
+    with output(args, "compare") as out:
+        return _run(args, out)
+
+
+def _run(args, out) -> int:
     from ..report import paper_comparison, paper_comparison_both, write_comparison
     case = case_from(args)
     say = lambda msg: print(f"... {msg}", file=sys.stderr)  # noqa: E731
     table = paper_comparison_both(case, progress=say) if args.with_paper_fe else paper_comparison(case, progress=say)
-    csv, md = write_comparison(table, args.out)
+    csv, md = write_comparison(table, out)
     print(md.read_text())
     agree = table["agree"]
     print(f"{int((agree == True).sum())} agree, {int((agree == False).sum())} disagree, "  # noqa: E712
-          f"{int(agree.isna().sum())} not decided automatically; wrote {csv} and {md}")
+          f"{int(agree.isna().sum())} not decided automatically; wrote {args.out / csv.name} and {args.out / md.name}")
     return 0

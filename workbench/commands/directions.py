@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ._case import case_arguments, case_from
+from ._case import case_arguments, case_from, check_case_options
+from ._options import count_of, in_range, number, output, work_size
 
 
 def register(sub) -> None:
@@ -17,22 +18,39 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check(args) -> None:
+    """The options, before any work."""
+    check_case_options(args)
+    number("--dphi", args.dphi, low=0.0, high=360.0, low_open=True, unit="deg")
+    work_size("--dphi", count_of(0.0, 360.0 - 1e-9, args.dphi), "directions", "use a larger --dphi")
+    number("--nmu", args.nmu, low=1, unit="1", integer=True, why="at least one friction level")
+    work_size("--nmu", args.nmu, "frictions")
+    in_range("--mu-max", args.mu_max, "friction")
+    in_range("--fmax", args.fmax, "frequency")
+
+
 def run(args) -> int:
+    check(args)
+    with output(args, "directions") as out:
+        return _run(args, out)
+
+
+def _run(args, out) -> int:
     import numpy as np
     import pandas as pd
 
+    from ..io.csv_safe import write_csv
     from ..io.netcdf import write_dataset
     from ..plots import plot_direction_maps
     from ..squeal.directions import sectors
     case = case_from(args)
     phi = np.deg2rad(np.arange(0.0, 360.0 - 1e-9, args.dphi))
     mu = np.linspace(0.0, args.mu_max, args.nmu)
-    args.out.mkdir(parents=True, exist_ok=True)
     maps, tables = {}, []
     for name, stationary in (("non-rotating", True), ("rotating", False)):
         m = case.direction_map(phi, mu, stationary=stationary, f_max=args.fmax)
         maps[name] = m
-        write_dataset(m, args.out / f"direction_map_{name}.nc")
+        write_dataset(m, out / f"direction_map_{name}.nc")
         for level in sorted({float(mu[-1]), *[x for x in (0.3, 0.5) if x < mu[-1]]}):
             t = sectors(m, mu=level)
             for col in ("phi_start", "phi_end", "width"):        # degrees at the CSV/CLI edge
@@ -43,10 +61,10 @@ def run(args) -> int:
         print(f"{name}: {phi.size} x {mu.size} map in {m.attrs['elapsed_s']:.2f} s "
               f"({m.attrs['n_frequencies']} grid frequencies, {m.attrs['mobility_calls']} mobility calls)")
     table = pd.concat(tables, ignore_index=True)
-    table.to_csv(args.out / "sectors.csv", index=False)
+    write_csv(table, out / "sectors.csv")
     fig = plot_direction_maps([maps["non-rotating"], maps["rotating"]],
                               ["(a) non-rotating sliding wheel", "(b) rotating wheel (moving load)"])
-    fig.savefig(args.out / "fig21_directions.png", dpi=130)
+    fig.savefig(out / "fig21_directions.png", dpi=130)
     with pd.option_context("display.width", 140):
         print(table.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     print(f"wrote {args.out}/direction_map_non-rotating.nc, direction_map_rotating.nc, sectors.csv, "

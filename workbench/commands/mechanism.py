@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ._case import case_arguments, case_from
+from ._case import case_arguments, case_from, check_case_options
+from ._options import count_of, in_range, number, output, work_size
 
 
 def register(sub) -> None:
@@ -23,7 +24,27 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check(args) -> None:
+    """The options, before any work."""
+    check_case_options(args)
+    in_range("--creepage", args.creepage, "creepage", per_si=100.0, unit="%")
+    in_range("--frequency", args.frequency, "frequency")
+    if args.window is not None:
+        low, high = args.window
+        in_range("--window", low, "frequency")
+        in_range("--window", high, "frequency")
+        number("--window", high, low=low, low_open=True, unit="Hz", why="HI above LO")
+        work_size("--window", count_of(low, high, 0.01), "frequencies", "the term Bode plot takes 0.01 Hz steps: "
+                  "give a narrower window")
+
+
 def run(args) -> int:
+    check(args)
+    with output(args, "mechanism") as out:
+        return _run(args, out)
+
+
+def _run(args, out) -> int:
     import numpy as np
 
     from ..io.netcdf import write_dataset
@@ -36,13 +57,12 @@ def run(args) -> int:
     window = tuple(args.window) if args.window else (FIG11_WINDOW if FIG11_WINDOW[0] < f0 < FIG11_WINDOW[1]
                                                      else (f0 - 20.0, f0 + 20.0))
     terms = case.term_bode(creepage=lam, window=window)
-    args.out.mkdir(parents=True, exist_ok=True)
-    write_dataset(mech, args.out / "mechanism.nc")
-    write_dataset(terms, args.out / "terms.nc")
+    write_dataset(mech, out / "mechanism.nc")
+    write_dataset(terms, out / "terms.nc")
     fig17, fig18 = plot_mechanism(mech)
-    fig17.savefig(args.out / "fig17_B.png", dpi=130)
-    fig18.savefig(args.out / "fig18_receptances.png", dpi=130)
-    plot_terms(terms).savefig(args.out / "fig11_terms.png", dpi=130)
+    fig17.savefig(out / "fig17_B.png", dpi=130)
+    fig18.savefig(out / "fig18_receptances.png", dpi=130)
+    plot_terms(terms).savefig(out / "fig11_terms.png", dpi=130)
     a = mech.attrs
     deg = {k: float(np.rad2deg(a[k])) for k in ("phase_B", "phase_neg_alpha31", "phase_alpha33", "phase_difference")}
     print(f"unstable frequency {f0:.3f} Hz ({a['mode']} {a['wave']}, {a['search']}), creepage "

@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from ._case import case_arguments, case_from
+from ._case import case_arguments, case_from, check_case_options
+from ._options import in_range, output
 
 # columns of the printed summary (all of them are in summary.csv)
 _PRINTED = ["parameter", "factor", "value", "(2,C)B start [%]", "(2,C)B end [%]", "(2,C)B squeal start [%]",
@@ -20,8 +21,10 @@ def _factors(text: str):
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected comma-separated factors such as 0.8,0.9,1.1, got {text!r}") \
             from None
-    if not values or any(not v > 0 for v in values):
-        raise argparse.ArgumentTypeError(f"factors must be positive, got {text!r}")
+    if not values or any(not (0 < v < float("inf")) for v in values):
+        raise argparse.ArgumentTypeError(f"factors must be positive finite numbers, got {text!r}")
+    if len(values) > 100:
+        raise argparse.ArgumentTypeError(f"at most 100 factors, got {len(values)}")
     return values
 
 
@@ -47,7 +50,23 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check(args) -> None:
+    """The options, before any work (the creepage sweep is checked as it is parsed, ``stability._sweep``)."""
+    check_case_options(args)
+    in_range("--fmax", args.fmax, "frequency")
+    if args.parameters:
+        from ..squeal.sensitivity import Parameter
+        for name in args.parameters:
+            Parameter.parse(name)
+
+
 def run(args) -> int:
+    check(args)
+    with output(args, "sensitivity") as out:
+        return _run(args, out)
+
+
+def _run(args, out) -> int:
     import pandas as pd
 
     from ..plots import plot_sensitivity
@@ -60,10 +79,10 @@ def run(args) -> int:
 
     factors = {} if args.factors is None else {"factors": args.factors}
     res = case.sensitivity(lam, parameters=args.parameters, progress=progress, f_max=args.fmax, **factors)
-    args.out.mkdir(parents=True, exist_ok=True)
-    paths = [args.out / "sensitivity.csv", args.out / "summary.csv", args.out / "sensitivity.png"]
-    res.regions.to_csv(paths[0], index=False, float_format="%.10g")
-    res.summary.to_csv(paths[1], index=False, float_format="%.10g")
+    from ..io.csv_safe import write_csv
+    paths = [out / "sensitivity.csv", out / "summary.csv", out / "sensitivity.png"]
+    write_csv(res.regions, paths[0], float_format="%.10g")
+    write_csv(res.summary, paths[1], float_format="%.10g")
     fig = plot_sensitivity(res.regions, title=f"one-at-a-time sensitivity of the dominant mode, kH = "
                                               f"{float(case.contact.kh):.3g} N/m, V = {3.6 * case.speed:.3g} km/h")
     fig.savefig(paths[2], dpi=130)
@@ -72,5 +91,6 @@ def run(args) -> int:
         print(res.summary[shown].to_string(index=False, float_format=lambda x: f"{x:.4g}", na_rep="-"))
     for note in res.notes:
         print(f"note: {note}")
-    print(f"{lam.size} creepages {100 * lam[0]:g}-{100 * lam[-1]:g} %; wrote " + ", ".join(str(p) for p in paths))
+    print(f"{lam.size} creepages {100 * lam[0]:g}-{100 * lam[-1]:g} %; wrote "
+          + ", ".join(str(args.out / p.name) for p in paths))
     return 0

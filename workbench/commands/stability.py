@@ -5,19 +5,31 @@ import argparse
 import sys
 from pathlib import Path
 
-from ._case import case_arguments, case_from
+from ._case import case_arguments, case_from, check_case_options
+from ._options import in_range, number, output
 
 
 def _sweep(text: str):
-    """'start:stop:step' in percent (stop included when on the step) -> creepages as fractions."""
+    """'start:stop:step' in percent (stop included when on the step) -> creepages as fractions.
+
+    Each of start, stop lies in the declared creepage range (in percent), the step is positive and the number of
+    creepages is checked against the size limit (``workbench.commands._options``) before the grid is made."""
     import numpy as np
+
+    from ..errors import ModelError
+    from ._options import count_of, in_range, number, work_size
     try:
         start, stop, step = (float(x) for x in text.split(":"))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected start:stop:step in percent, got {text!r}") from None
-    if not (step > 0 and stop >= start):
-        raise argparse.ArgumentTypeError(f"need step > 0 and stop >= start, got {text!r}")
-    n = int(np.floor((stop - start) / step + 1e-9)) + 1
+    try:
+        in_range("start", start, "creepage", per_si=100.0, unit="%")
+        in_range("stop", stop, "creepage", per_si=100.0, unit="%")
+        number("step", step, low=0.0, low_open=True, unit="%")
+        number("stop", stop, low=start, unit="%", why="the sweep runs upwards from start")
+        n = work_size("step", count_of(start, stop, step), "creepages", "use a larger step or a shorter sweep")
+    except ModelError as exc:
+        raise argparse.ArgumentTypeError(f"{text!r}: {exc}") from None
     return (start + step * np.arange(n)) / 100.0
 
 
@@ -53,7 +65,24 @@ def _progress():
     return report, bar
 
 
+def check(args) -> None:
+    """The options, before any work (the creepage sweep is checked as it is parsed, ``_sweep``)."""
+    check_case_options(args)
+    in_range("--fmax", args.fmax, "frequency")
+    if args.squeal_band is not None:
+        low, high = args.squeal_band
+        number("--squeal-band", low, low=0.0, high=20e3, unit="Hz", why="audible sound, at most 20 kHz")
+        number("--squeal-band", high, low=low, low_open=True, high=20e3, unit="Hz",
+               why="HIGH above LOW, audible sound at most 20 kHz")
+
+
 def run(args) -> int:
+    check(args)
+    with output(args, "stability") as out:
+        return _run(args, out)
+
+
+def _run(args, out) -> int:
     import pandas as pd
 
     from ..plots import plot_stability_chart
@@ -66,9 +95,9 @@ def run(args) -> int:
     chart = case.stability_chart(lam, method=args.method, f_max=args.fmax, progress=report, **band)
     if bar is not None:
         bar.close()
-    paths = write_chart(chart, args.out)
+    paths = write_chart(chart, out)
     fig = plot_stability_chart(chart)
-    fig.savefig(args.out / "stability_chart.png", dpi=130)
+    fig.savefig(out / "stability_chart.png", dpi=130)
     print(f"{lam.size} creepages {100 * lam[0]:g}-{100 * lam[-1]:g} %, method {args.method}, "
           f"{chart.sizes['instability']} instabilities, {case.wheel_modes.sizes['mode']} wheel modes")
     with pd.option_context("display.width", 120):
@@ -78,5 +107,5 @@ def run(args) -> int:
         print(f"\ndominant squeal mode ({lo:g}-{hi:g} Hz):")
         print(dominance_regions(chart, "dominant_squeal_mode").to_string(index=False,
                                                                          float_format=lambda x: f"{x:.4g}"))
-    print("\nwrote " + ", ".join(str(p) for p in [*paths.values(), args.out / "stability_chart.png"]))
+    print("\nwrote " + ", ".join(str(args.out / p.name) for p in [*paths.values(), out / "stability_chart.png"]))
     return 0

@@ -45,11 +45,31 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check(args):
+    """The options and the input files, before any work; returns the events and the wheel-load sample, loaded
+    (None: the shipped default)."""
+    from ..io import load_events, load_wheel_loads
+    from ._options import work_size
+    work_size("--n-creepage", args.n_creepage, "prior")
+    work_size("--n-boot", args.n_boot, "resamples")
+    work_size("--n-permutations", args.n_permutations, "resamples")
+    events = None if args.events is None else load_events(args.events)   # bad files are refused now, not after
+    return events, None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads)   # the model runs
+
+
 def run(args) -> int:
+    from ._options import output
+    events, wheel_loads = check(args)
+    with output(args, "validate") as out:
+        return _run(args, out, events, wheel_loads)
+
+
+def _run(args, out, events, wheel_loads) -> int:
     from ..campaign.summary import headline_text
     from ..campaign.validate import validate
-    res = validate(args.events, wheel_type=args.wheel_type, out=args.out, modal_model=args.modal_model,
-                   scheduler=args.scheduler, n_creepage=args.n_creepage, wheel_loads=args.wheel_loads,
+    res = validate(args.events if events is None else events, wheel_type=args.wheel_type, out=out,
+                   modal_model=args.modal_model,
+                   scheduler=args.scheduler, n_creepage=args.n_creepage, wheel_loads=wheel_loads,
                    load_method=args.load_method, n_boot=args.n_boot, n_permutations=args.n_permutations,
                    on_bad="error" if args.strict else "warn", progress=not args.no_progress)
     print(headline_text(res))

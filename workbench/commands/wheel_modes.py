@@ -33,9 +33,30 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check(args) -> None:
+    """The options and the output file, before any work."""
+    from ..io.atomic import check_output_file
+    from ._options import in_range, number
+    check_output_file(args.out)
+    in_range("--mode-0c-mass", args.mode_0c_mass, "modal_mass")
+    number("--refine", args.refine, low=1, high=6, unit="1", integer=True,
+           why="the element count grows as refine^2: 6 gives 36 times the default mesh")
+    number("--element-size", args.element_size, low=1.0, high=200.0, unit="mm",
+           why="the element count of the outline mesh grows as 1/size^2: 1 mm gives about 1e5 elements")
+    number("--rim-radius", args.rim_radius, low=0.0, high=1000.0, low_open=True, unit="mm",
+           why="railway wheels are 0.3 to 1.5 m in diameter")
+    if args.contact is not None:
+        number("--contact", args.contact[0] * 1e3, low=0.0, high=1000.0, low_open=True, unit="mm",
+               why="R: railway wheels are 0.3 to 1.5 m in diameter")
+        number("--contact", args.contact[1] * 1e3, low=-1000.0, high=1000.0, unit="mm",
+               why="Z: a wheel section is some 0.1-0.2 m wide")
+
+
 def run(args) -> int:
+    from ..io.atomic import atomic_file
     from ..io.modal import write_wheel_modes
     from ..wheel_model import build_wheel_modes, comment_for
+    check(args)
     kwargs = {}
     if args.outline is not None:
         kwargs = dict(outline=args.outline, contact=args.contact, element_size=args.element_size * 1e-3,
@@ -45,8 +66,8 @@ def run(args) -> int:
         raise ModelError("contact" if args.contact is not None else "rim_radius", "only with --outline")
     ds = build_wheel_modes(frequencies=args.frequencies, mode_0C_mass=args.mode_0c_mass, refine=args.refine,
                            **kwargs)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    write_wheel_modes(ds, args.out, comment=comment_for(ds))
+    with atomic_file(args.out) as tmp:
+        write_wheel_modes(ds, tmp, comment=comment_for(ds))
     print(f"{ds.sizes['mode']} modes ({ds.attrs['frequencies']} frequencies), (0,C) modal mass "
           f"{ds.attrs['mode_0C_mass']:.1f} kg; wrote {args.out}")
     return 0

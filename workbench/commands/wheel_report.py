@@ -19,21 +19,32 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ._options import number, output, work_size
+    number("--max-nfev", args.max_nfev, low=1, unit="1", integer=True, why="at least one iteration")
+    work_size("--max-nfev", args.max_nfev, "iterations")
+    params = _parameters(args)
+    with output(args, "wheel-report") as out:
+        return _run(args, out, params)
+
+
+def _parameters(args) -> tuple:
     from ..errors import ModelError
-    from ..wheel_report import COMMAND, build_report, write_report
-    if args.max_nfev < 1:
-        raise ModelError("max_nfev", f"must be >= 1, got {args.max_nfev}")
     from ..wheelfe.update import DEFAULT_PARAMETERS, PARAMETER_BOUNDS
     params = tuple(DEFAULT_PARAMETERS) if not args.parameters else tuple(
         x.strip() for x in args.parameters.split(",") if x.strip())
     unknown = [x for x in params if x not in PARAMETER_BOUNDS]
     if unknown:
         raise ModelError("parameters", f"no bounds for {unknown}; updatable: {sorted(PARAMETER_BOUNDS)}")
+    return params
+
+
+def _run(args, out, params) -> int:
+    from ..wheel_report import COMMAND, build_report, write_report
     rep = build_report(max_nfev=args.max_nfev, update=not args.no_update, parameters=params)
     cmd = f"{COMMAND} --out {args.out}"
     if not args.no_update:
         cmd += f" --max-nfev {args.max_nfev}" + (f" --parameters {','.join(params)}" if args.parameters else "")
-    paths = write_report(rep, args.out, command=cmd, figures=not args.no_figures)
+    paths = write_report(rep, out, command=cmd, figures=not args.no_figures)
     s = rep.stats
     print(f"FE vs Table 2 (excl. (0,C)): RMS {s['rms']:.2f} %, max {s['max']:.2f} % ({s['max_mode']})")
     if rep.updating is not None:
@@ -43,5 +54,5 @@ def run(args) -> int:
     d = rep.dfdD.set_index("mode")
     print("df/dD [Hz/mm]: " + ", ".join(f"{m} {d.loc[m, 'slope_Hz_per_mm']:+.2f}" for m in ("(2,C)", "(6,R)", "(7,R)")
                                        if m in d.index))
-    print("wrote " + ", ".join(str(p) for p in paths))
+    print("wrote " + ", ".join(str(args.out / p.name) for p in paths))
     return 0

@@ -17,6 +17,10 @@ exist the swap is a pair of renames with SIGTERM, SIGINT and SIGHUP blocked in b
 delivered after the second rename).  A run killed while writing leaves the target untouched and a stale temporary
 directory, removed by the next run into the same target.
 
+A command that writes one FILE (``workbench wheel-modes --out modes.csv``) checks it with
+:func:`check_output_file` first and writes it with :func:`atomic_file`: into a temporary file next to it, renamed
+over the target when complete (``os.replace``), so the file is the previous one or the new one, never a part.
+
 Concurrent runs into one target are refused: a run holds an ``fcntl`` lock on ``.<name>.lock`` next to the target
 for the whole write.  An existing target is replaced only if it is empty or an output directory of the workbench
 (it has ``manifest.json``): ``--out ~`` never deletes a home directory.
@@ -39,7 +43,7 @@ from ..datasets import sha256
 from ..errors import OutputError
 
 __all__ = ["MANIFEST", "check_output_dir", "atomic_output", "write_manifest", "verify_manifest", "input_record",
-           "package_version"]
+           "package_version", "check_output_file", "atomic_file"]
 
 MANIFEST = "manifest.json"
 _FORMAT = "squeal-workbench output directory"
@@ -150,11 +154,23 @@ def _checked(path, probe_lock: bool) -> Path:
         raise OutputError(path, f"lies under {ancestor}, which is a file, not a directory")
     if not os.access(ancestor, os.W_OK | os.X_OK):
         raise OutputError(path, f"cannot be written: {ancestor} is not writable")
+    _probe(path, ancestor)
     holder = _holder(target) if probe_lock else None
     if holder is not None:
         raise OutputError(path, f"another run (pid {holder}) is writing into it: wait for it or choose another "
                                 "--out")
     return target
+
+
+def _probe(path, directory: Path) -> None:
+    """Create and remove a file in ``directory``: a read-only file system or a virtual one such as /proc passes
+    ``os.access`` (for root always) but cannot be written."""
+    try:
+        with tempfile.TemporaryFile(dir=directory, prefix=".workbench-probe-"):
+            pass
+    except OSError as exc:
+        raise OutputError(path, f"cannot be written: creating a file in {directory} fails "
+                                f"({exc.strerror or type(exc).__name__})") from None
 
 
 class _Lock:
@@ -323,12 +339,18 @@ def atomic_output(path, *, command: str | None = None, inputs: dict | None = Non
         directory replaces the target; on an exception it is removed and the target is unchanged.
     """
     target = check_output_dir(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    lock = _Lock(target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        lock = _Lock(target)
+    except OSError as exc:
+        raise OutputError(path, f"cannot be written ({exc.strerror or type(exc).__name__})") from None
     try:
         _clean_stale(target)
         _checked(target, probe_lock=False)   # again under the lock: the target may have changed meanwhile
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+        except OSError as exc:
+            raise OutputError(path, f"cannot be written ({exc.strerror or type(exc).__name__})") from None
         try:
             yield tmp
             write_manifest(tmp, command=command, inputs=inputs)
@@ -338,3 +360,71 @@ def atomic_output(path, *, command: str | None = None, inputs: dict | None = Non
             raise
     finally:
         lock.release()
+
+
+def check_output_file(path) -> Path:
+    """Refuse, before any work, an output file path that cannot be written.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The ``--out`` of a command that writes one file.
+
+    Returns
+    -------
+    pathlib.Path
+        The absolute path (symbolic links resolved).  A directory, a device such as ``/dev/null`` or a pipe, a
+        path under a file and a path whose directory is not writable are an :class:`~workbench.errors.OutputError`
+        naming the path and the rule; an existing regular file is replaced (by :func:`atomic_file`).
+    """
+    raw = Path(path).expanduser()
+    if str(path) == "" or raw == Path("/"):
+        raise OutputError(path, "an output file needs a name (not '' or /)")
+    target = raw.resolve()
+    if target.is_dir():
+        raise OutputError(path, "is a directory: --out names the file to write")
+    if target.exists() and not target.is_file():
+        raise OutputError(path, "is not a regular file (a device or a pipe): --out names the file to write")
+    ancestor = target.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise OutputError(path, f"lies under {ancestor}, which is a file, not a directory")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise OutputError(path, f"cannot be written: {ancestor} is not writable")
+    if target.exists() and not os.access(target, os.W_OK):
+        raise OutputError(path, "is not writable")
+    _probe(path, ancestor)
+    return target
+
+
+@contextlib.contextmanager
+def atomic_file(path) -> Iterator[Path]:
+    """Write one output file atomically: yields a temporary path next to it, renamed over ``path`` when complete.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The target file (checked by :func:`check_output_file`; its directory is created with its parents).
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file to write; when the block ends without an exception it replaces the target
+        (``os.replace``); on an exception it is removed and the target is unchanged.
+    """
+    target = check_output_file(path)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(prefix=f".{target.name}.tmp-", suffix=target.suffix, dir=target.parent)
+    except OSError as exc:
+        raise OutputError(path, f"cannot be written ({exc.strerror or type(exc).__name__})") from None
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
