@@ -38,7 +38,7 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     work = tmp_path / "elsewhere"
     work.mkdir()
     env = {k: v for k, v in os.environ.items() if not k.startswith("WORKBENCH_")}
-    env["WORKBENCH_CACHE"] = str(tmp_path / "cache")
+    env["WORKBENCH_CACHE_DIR"] = str(tmp_path / "cache")
     code = ("import workbench, workbench.datasets as d; from pathlib import Path; "
             "assert Path(workbench.__file__).is_relative_to(Path(r'%s')), workbench.__file__; "
             "assert d.DATA_DIR.is_relative_to(Path(r'%s')), d.DATA_DIR; "

@@ -22,6 +22,7 @@ the wheel load, as the paper does (Sec. 5.2/5.3 vary kH with Table 1's creep par
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Callable
@@ -56,10 +57,18 @@ from .squeal.system import ContactMobility
 __all__ = ["SquealCase", "paper_case", "default_wheel_modes", "DEFAULT_WHEEL_MODES", "PAPER_DIAMETER"]
 
 # The default wheel modal model: produced by the wheel FE with `workbench wheel-modes --out FILE`.
-DEFAULT_WHEEL_MODES = datasets.path("wheel/wheel_modes_type_A_916mm.csv")   # shipped data, hash-checked
+WHEEL_MODES_NAME = "wheel/wheel_modes_type_A_916mm.csv"     # its registry name
+DEFAULT_WHEEL_MODES = datasets.path(WHEEL_MODES_NAME)   # shipped data, hash-checked (again at every read)
+_SHIPPED_WHEEL_MODES = DEFAULT_WHEEL_MODES
 #: The wheel diameter of the paper's case [m] (Sec. 4.2), from data/paper/wheel.toml.
 PAPER_DIAMETER = float(paper.get("wheel.diameter"))
 _SHORTCUTS = ("kh", "speed", "wheel_load")
+
+
+def _check_bool(argument: str, value) -> None:
+    """A flag must be True or False (a ``numpy.bool_`` too): ``stationary="no"`` is not truthy-accepted."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ModelError(argument, f"must be True or False, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -90,7 +99,15 @@ class SquealCase:
     stationary: bool = False
 
     def __post_init__(self):
-        if not (np.isfinite(self.diameter) and 0.3 <= self.diameter <= 1.5):
+        if not isinstance(self.wheel_modes, xr.Dataset):
+            raise ModelError("wheel_modes", "must be a wheel modal model (workbench.load_wheel_modes(path)); got "
+                                            f"{type(self.wheel_modes).__name__} {self.wheel_modes!r:.60}")
+        _check_bool("stationary", self.stationary)
+        try:
+            diameter = float(self.diameter)
+        except (TypeError, ValueError):
+            raise ModelError("diameter", f"must be a number [m], got {self.diameter!r}") from None
+        if not (np.isfinite(diameter) and 0.3 <= diameter <= 1.5):
             raise ModelError("diameter", f"wheel diameter must be 0.3-1.5 m, got {self.diameter!r}")
         zeta = np.asarray(self.wheel_modes["damping_ratio"].values, dtype=float)
         if np.any(~np.isfinite(zeta)):
@@ -313,6 +330,8 @@ class SquealCase:
         return unstable_frequency(self.mobility_operator, self.creep, **options)
 
     def _rotating(self, stationary: bool | None) -> "SquealCase":
+        if stationary is not None:
+            _check_bool("stationary", stationary)
         if stationary is None or bool(stationary) == bool(self.stationary):
             return self
         return self.replace(stationary=bool(stationary))
@@ -451,6 +470,9 @@ def default_wheel_modes() -> xr.Dataset:
         raise ModelError("wheel_modes", "no default wheel modal model is shipped (the FE-derived model is expected "
                                         f"at {DEFAULT_WHEEL_MODES}); pass "
                                         "wheel_modes=workbench.load_wheel_modes(path) explicitly")
+    if DEFAULT_WHEEL_MODES == _SHIPPED_WHEEL_MODES:
+        # read by its registry name at every call: hash-checked now, WORKBENCH_DATA_DIR as it is set now
+        return load_wheel_modes(datasets.fetch(WHEEL_MODES_NAME))
     return load_wheel_modes(DEFAULT_WHEEL_MODES)
 
 
@@ -460,7 +482,8 @@ def paper_case(**overrides) -> SquealCase:
     Parameters
     ----------
     **overrides
-        ``wheel_modes`` (a ``load_wheel_modes`` dataset; default: the shipped FE model), ``creep`` (CreepLaw),
+        ``wheel_modes`` (a ``load_wheel_modes`` dataset or the path of such a CSV file; default: the shipped FE
+        model), ``creep`` (CreepLaw),
         ``contact`` (ContactParams), ``track`` (TrackParams), ``diameter`` [m], ``stationary``, and the shortcuts
         ``kh`` [N/m], ``speed`` [m/s], ``wheel_load`` [N].
 
@@ -474,6 +497,8 @@ def paper_case(**overrides) -> SquealCase:
         raise ModelError(sorted(unknown)[0], "unknown part of the case; known: wheel_modes, creep, contact, track, "
                                              "diameter, stationary, kh, speed, wheel_load")
     modes = overrides.pop("wheel_modes", None)
+    if isinstance(modes, (str, os.PathLike)):
+        modes = load_wheel_modes(modes)        # a path: loaded (and validated) here
     base = SquealCase(wheel_modes=modes if modes is not None else default_wheel_modes(),
                       creep=overrides.pop("creep", None) or CreepLaw.from_toml(),
                       contact=overrides.pop("contact", None) or ContactParams.from_toml(case="high"),

@@ -65,9 +65,12 @@ __all__ = ["validate", "ValidationResult", "ValidationWarning", "select_step", "
            "hypotheses_step", "HypothesesResult", "write_step", "class_probabilities", "headline_text",
            "DEFAULT_EVENTS", "DEFAULT_WHEEL_LOADS", "DEFAULT_MODAL_TEST", "OTHER", "SQUEAL_LOAD_RANGE"]
 
-DEFAULT_EVENTS = datasets.path("synthetic/campaign_events.csv")   # shipped data, hash-checked
-DEFAULT_WHEEL_LOADS = datasets.path("synthetic/wheel_loads.csv")
-DEFAULT_MODAL_TEST = datasets.path("paper/modal_test_type_A.csv")
+# the shipped defaults by registry name: read through datasets.fetch at every use (hash-checked, WORKBENCH_DATA_DIR)
+EVENTS_NAME, WHEEL_LOADS_NAME = "synthetic/campaign_events.csv", "synthetic/wheel_loads.csv"
+MODAL_TEST_NAME = "paper/modal_test_type_A.csv"
+DEFAULT_EVENTS = datasets.path(EVENTS_NAME)   # shipped data, hash-checked
+DEFAULT_WHEEL_LOADS = datasets.path(WHEEL_LOADS_NAME)
+DEFAULT_MODAL_TEST = datasets.path(MODAL_TEST_NAME)
 OTHER = "other"
 SQUEAL_LOAD_RANGE = (float(paper.get("field.squeal_wheel_load_min")),   # N, Sec. 4.4
                      float(paper.get("field.squeal_wheel_load_max")))
@@ -190,9 +193,11 @@ def select_step(events=None, *, wheel_type: str = "A", modal_model: str = "sweep
     """
     if on_bad not in ("warn", "error"):
         raise ModelError("on_bad", f"'warn' or 'error', got {on_bad!r}")
-    ev_all = events if isinstance(events, xr.Dataset) else load_events(DEFAULT_EVENTS if events is None else events)
+    ev_all = events if isinstance(events, xr.Dataset) else load_events(
+        datasets.fetch(EVENTS_NAME) if events is None else events)
     source = str(ev_all.attrs.get("source", "(in memory)"))
-    mt = modal_test if isinstance(modal_test, xr.Dataset) else load_modal_test(modal_test or DEFAULT_MODAL_TEST)
+    mt = modal_test if isinstance(modal_test, xr.Dataset) else load_modal_test(
+        modal_test or datasets.fetch(MODAL_TEST_NAME))
     if "wheel_type" not in ev_all:
         raise ModelError("wheel_type", "the events carry no 'wheel_type' column")
     types = np.asarray(ev_all["wheel_type"].values).astype(str)
@@ -754,7 +759,7 @@ def write_step(result: ValidationResult, out, wheel_loads=None) -> tuple[Path, .
     tuple of pathlib.Path
         The files written.
     """
-    wl = wheel_loads if wheel_loads is not None else DEFAULT_WHEEL_LOADS
+    wl = wheel_loads if wheel_loads is not None else datasets.fetch(WHEEL_LOADS_NAME)
     wl = wl if isinstance(wl, xr.Dataset) else load_wheel_loads(wl)
     return _write_files(result, out, wl, SQUEAL_LOAD_RANGE)
 

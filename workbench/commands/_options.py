@@ -10,8 +10,8 @@
   temporary directory that replaces ``--out`` when complete, with ``manifest.json``
   (:func:`workbench.io.atomic.atomic_output`).
 
-A refused option is a :class:`~workbench.errors.OptionError` (a ModelError) naming the option (``--df: must be > 0 Hz; got
-0.0``), which ``workbench.cli.main`` prints without a traceback, exit code 2.
+A refused option is a :class:`~workbench.errors.OptionError` (a ModelError) naming the option
+(``--df: must be > 0 Hz; got 0.0``), which ``workbench.cli.main`` prints without a traceback, exit code 2.
 """
 from __future__ import annotations
 
@@ -73,7 +73,7 @@ def number(option: str, value, *, low: float = -math.inf, high: float = math.inf
     float or int or None
         ``value``; an OptionError naming the option if it is NaN, infinite or outside.
     """
-    from ..ranges import Range     # numpy: not at import time (``workbench --help`` stays light)
+    from ..ranges import Range  # numpy: not at import time (``workbench --help`` stays light)
     if value is None:
         return None
     rng = Range(option, unit, float(low), float(high), low_open, high_open, why)

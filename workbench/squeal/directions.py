@@ -111,6 +111,17 @@ def _sign_changes(im):
     return np.nonzero(pos[:, :-1] != pos[:, 1:])
 
 
+def _directions(phi) -> np.ndarray:
+    """Directions [rad] as a 1-d float array; NaN or infinite directions are a ModelError (never "stable")."""
+    try:
+        phi = np.atleast_1d(np.asarray(phi, dtype=float))
+    except (TypeError, ValueError):
+        raise ModelError("phi", f"directions must be numbers [rad], got {phi!r:.60}") from None
+    if not np.all(np.isfinite(phi)):
+        raise ModelError("phi", f"directions must be finite [rad]; got {phi[~np.isfinite(phi)][:5].tolist()}")
+    return phi
+
+
 def direction_crossings(mobility: MobilityOperator, phi, *, method: str = "refined", f_min: float = 1.0,
                         f_max: float = 6000.0, df: float = 0.1, df_base: float = 1.0, xtol: float = 1e-6,
                         positive_only: bool = True) -> pd.DataFrame:
@@ -142,7 +153,7 @@ def direction_crossings(mobility: MobilityOperator, phi, *, method: str = "refin
         loop gain per unit friction), ``critical_friction`` = 1/Re B (inf if Re B <= 0).  ``attrs``:
         ``n_frequencies`` (grid size), ``mobility_calls``, ``method``.
     """
-    phi = np.atleast_1d(np.asarray(phi, dtype=float))
+    phi = _directions(phi)
     c, s = _cs(phi)
     if method == "refined":
         f = direction_grid(mobility, f_min, f_max, df_base)
@@ -243,10 +254,11 @@ def direction_map(mobility: MobilityOperator, phi=DIRECTIONS, mu=FRICTIONS, f_mi
         ``n_unstable_crossings`` (crossings with Re B > 0).  attrs: method, timing [s], grid size.
     """
     t0 = time.perf_counter()
-    phi = np.atleast_1d(np.asarray(phi, dtype=float))
+    phi = _directions(phi)
     mu = np.atleast_1d(np.asarray(mu, dtype=float))
-    if np.any(mu < 0):
-        raise ModelError("mu", "friction levels must be >= 0")
+    bad = ~(np.isfinite(mu) & (mu >= 0))
+    if np.any(bad):                                  # NaN is refused, never "stable"
+        raise ModelError("mu", f"friction levels must be finite and >= 0; got {mu[bad][:5].tolist()}")
     table = direction_crossings(mobility, phi, method=method, f_min=f_min, f_max=f_max, df=df, df_base=df_base)
     max_re = np.zeros(phi.size)
     f_crit = np.full(phi.size, np.nan)

@@ -17,12 +17,14 @@ replaced by an unrelated mode.
 Slopes.  ``dfdD_table(sweep)``: least-squares straight line f = a + b D per mode over the sweep, b in Hz/mm, with
 its coefficient of determination R^2 (how linear the FE frequency is over the diameter range).
 
-Cache.  ``cached_sweep`` memoises the default full sweep (n = 0..10, all modes below 6.5 kHz at 916 mm, solved to
-7.5 kHz so that no mode leaves the solved range while the rim wears) in memory (``functools.lru_cache``) and on disk
-(netCDF under ``cache_dir()``: ``$WORKBENCH_CACHE`` or ``~/.cache/squeal-workbench``, sub-directory ``wheelfe``),
-keyed by the geometry, material, diameters, solver settings and a hash of the code of ``workbench.wheelfe`` (its
-syntax trees without docstrings and comments, so an FE code change invalidates it and a documentation edit does
-not).  One full sweep of 11 diameters takes ~10 s.
+Cache. ``cached_sweep`` memoises the default full sweep (n = 0..10, all modes below 6.5 kHz at 916 mm, solved to 7.5
+kHz so that no mode leaves the solved range while the rim wears) in memory (``functools.lru_cache``) and on disk
+(netCDF under ``cache_dir()``: ``$WORKBENCH_CACHE_DIR`` or ``~/.cache/squeal-workbench``, sub-directory ``wheelfe``;
+the same variable as the data downloads' cache), with a sha256 checksum file written next to it: a cache file that
+does not match its checksum (edited, damaged) is not used but recomputed, with a ``CacheWarning``. The cache is keyed
+by the geometry, material, diameters, solver settings and a hash of the code of ``workbench.wheelfe`` (its syntax
+trees without docstrings and comments, so an FE code change invalidates it and a documentation edit does not). One
+full sweep of 11 diameters takes ~10 s.
 """
 from __future__ import annotations
 
@@ -31,6 +33,7 @@ import functools
 import hashlib
 import json
 import os
+import warnings
 from pathlib import Path
 from typing import Sequence
 
@@ -39,6 +42,7 @@ import pandas as pd
 import xarray as xr
 from scipy.optimize import linear_sum_assignment
 
+from ..datasets import ENV_CACHE_DIR, sha256
 from ..errors import ModelError
 from .assemble import Material
 from .geometry import DEFAULT_ELEMENT_SIZE, WheelGeometry
@@ -49,6 +53,7 @@ __all__ = [
     "diameter_sweep",
     "cached_sweep",
     "cache_dir",
+    "CacheWarning",
     "dfdD_table",
     "mac",
     "DEFAULT_DIAMETERS",
@@ -61,6 +66,10 @@ D_MIN, D_MAX = 0.870, 0.916
 #: Default sweep nodes: 916 mm down to 870 mm in 11 steps of 4.6 mm (first node = the new wheel).
 DEFAULT_DIAMETERS = tuple(float(x) for x in np.round(np.linspace(D_MAX, D_MIN, 11), 7))
 SWEEP_VERSION = 2
+
+
+class CacheWarning(UserWarning):
+    """An on-disk cache file that was not used (no checksum, checksum mismatch, unreadable) and was recomputed."""
 
 
 def worn_geometry(geometry: WheelGeometry, diameter: float) -> WheelGeometry:
@@ -286,10 +295,63 @@ def _end_slope(D, f, first: bool) -> float:
 # ----------------------------------------------------------------------------------------------- cache
 
 def cache_dir() -> Path:
-    """Directory of the on-disk sweep cache: ``$WORKBENCH_CACHE/wheelfe`` or ``~/.cache/squeal-workbench/wheelfe``."""
-    root = os.environ.get("WORKBENCH_CACHE")
+    """Directory of the on-disk sweep cache.
+
+    Returns
+    -------
+    pathlib.Path
+        ``$WORKBENCH_CACHE_DIR/wheelfe`` (the one cache variable of the workbench, ``datasets.ENV_CACHE_DIR``,
+        which the data downloads use too) or ``~/.cache/squeal-workbench/wheelfe``.
+    """
+    root = os.environ.get(ENV_CACHE_DIR)
     base = Path(root) if root else Path.home() / ".cache" / "squeal-workbench"
     return base / "wheelfe"
+
+
+def _checksum_path(path: Path) -> Path:
+    return path.with_name(path.name + ".sha256")
+
+
+def _read_cache(path: Path) -> xr.Dataset | None:
+    """The cached sweep if its bytes match the checksum written with it; None (recompute) otherwise.
+
+    A cache file without its checksum, with another checksum (edited, damaged, half written) or unreadable is
+    never used: the sweep is recomputed and the cache rewritten, with a :class:`CacheWarning` naming the file."""
+    if not path.exists():
+        return None
+    check = _checksum_path(path)
+    try:
+        expected = check.read_text(encoding="ascii").split()[0]
+    except (OSError, IndexError, UnicodeDecodeError):
+        expected = None
+    actual = sha256(path)
+    if expected != actual:
+        why = "has no checksum" if expected is None else "does not match its checksum (edited or damaged)"
+        warnings.warn(f"FE sweep cache {path} {why}: not used, recomputed", CacheWarning, stacklevel=4)
+        return None
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as f:
+            ds = f.load()
+        ds["ambiguous"] = ds["ambiguous"].astype(bool)
+        return ds
+    except Exception:  # noqa: BLE001  (an unreadable cache file is recomputed)
+        warnings.warn(f"FE sweep cache {path} cannot be read: not used, recomputed", CacheWarning, stacklevel=4)
+        return None
+
+
+def _write_cache(ds: xr.Dataset, path: Path) -> None:
+    """Write the sweep and then its checksum (a run killed in between leaves a file that is recomputed)."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".tmp{os.getpid()}")
+        ds.to_netcdf(tmp, engine="h5netcdf")
+        digest = sha256(tmp)
+        check_tmp = _checksum_path(tmp)
+        check_tmp.write_text(f"{digest}  {path.name}\n", encoding="ascii")
+        os.replace(tmp, path)
+        os.replace(check_tmp, _checksum_path(path))
+    except OSError:
+        pass  # read-only home etc.: memory cache only
 
 
 _NOT_FE = {"report.py", "figures.py", "__init__.py"}  # modules that do not change the FE results
@@ -359,23 +421,12 @@ def _cached(geometry, diameters, n_max, f_max, label_f_max, refine, material, el
     if disk is not False:
         folder = cache_dir() if disk is True else Path(disk)
         path = folder / f"diameter_sweep_{key}.nc"
-        if path.exists():
-            try:
-                with xr.open_dataset(path, engine="h5netcdf") as f:
-                    ds = f.load()
-                ds["ambiguous"] = ds["ambiguous"].astype(bool)
-                return ds
-            except Exception:  # noqa: BLE001  (a corrupt cache file is recomputed)
-                pass
+        cached = _read_cache(path)
+        if cached is not None:
+            return cached
     ds = diameter_sweep(diameters, geometry, None, n_max, f_max, refine, material, element_size, min_mac,
                         label_f_max=label_f_max)
     ds.attrs["cache_key"] = key
     if path is not None:
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".tmp{os.getpid()}")
-            ds.to_netcdf(tmp, engine="h5netcdf")
-            os.replace(tmp, path)
-        except OSError:
-            pass  # read-only home etc.: memory cache only
+        _write_cache(ds, path)
     return ds
