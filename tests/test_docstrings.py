@@ -2,6 +2,7 @@
 public callable has a summary, a ``Parameters`` section naming every parameter of its signature, and a
 ``Returns`` (or ``Yields``) section unless it returns nothing.  Units go into the parameter descriptions (SI, in
 square brackets)."""
+
 import importlib
 import inspect
 
@@ -9,8 +10,19 @@ import pytest
 from numpydoc.docscrape import ClassDoc, FunctionDoc
 
 # The public API: the __all__ of these modules.
-PUBLIC = ["workbench", "workbench.io", "workbench.paper", "workbench.datasets", "workbench.ranges",
-          "workbench.physics", "workbench.squeal", "workbench.case", "workbench.campaign", "workbench.wheelfe", "workbench.wheel_model"]
+PUBLIC = [
+    "workbench",
+    "workbench.io",
+    "workbench.paper",
+    "workbench.datasets",
+    "workbench.ranges",
+    "workbench.physics",
+    "workbench.squeal",
+    "workbench.case",
+    "workbench.campaign",
+    "workbench.wheelfe",
+    "workbench.wheel_model",
+]
 # Modules whose docstrings are still being brought to the standard (issue "One house"); must end empty.  A module
 # listed here that passes makes the test fail (strict xfail), so the list only shrinks.
 PENDING: set[str] = set()
@@ -51,8 +63,10 @@ def _checked_elsewhere(module_name: str, obj) -> bool:
     """A name re-exported from a more specific public module is checked there (``workbench.load_events`` under
     ``workbench.io``, ``workbench.paper_case`` under ``workbench.case``), so each object has one verdict."""
     home = getattr(obj, "__module__", "") or ""
-    return any(other != module_name and other.startswith(module_name + ".")
-               and (home == other or home.startswith(other + ".")) for other in PUBLIC)
+    return any(
+        other != module_name and other.startswith(module_name + ".") and (home == other or home.startswith(other + "."))
+        for other in PUBLIC
+    )
 
 
 def problems(module_name: str) -> list[str]:
@@ -69,7 +83,7 @@ def problems(module_name: str) -> list[str]:
             if not (inspect.getdoc(obj) or "").strip():
                 out.append(f"{qual}: no docstring")
                 continue
-            ClassDoc(obj)   # parses
+            ClassDoc(obj)  # parses
             for meth_name, meth in vars(obj).items():
                 if meth_name.startswith("_") or not inspect.isfunction(meth):
                     continue
@@ -79,8 +93,10 @@ def problems(module_name: str) -> list[str]:
     return out
 
 
-@pytest.mark.parametrize("module_name", [pytest.param(m, marks=pytest.mark.xfail(strict=True, reason="pending"))
-                                         if m in PENDING else m for m in PUBLIC])
+@pytest.mark.parametrize(
+    "module_name",
+    [pytest.param(m, marks=pytest.mark.xfail(strict=True, reason="pending")) if m in PENDING else m for m in PUBLIC],
+)
 def test_public_docstrings(module_name):
     found = problems(module_name)
     assert not found, "\n".join(found)

@@ -1,4 +1,5 @@
 """load_outline: the default wheel's own outline, and one small bad file per rule (exact row, column, rule)."""
+
 from pathlib import Path
 
 import numpy as np
@@ -26,14 +27,15 @@ def test_default_wheel_outline_in_mm(tmp_path):
     pts = wheel_outline(WheelGeometry())
     path = write_outline(tmp_path / "outline.csv", pts)
     ds = load_outline(path)
-    assert ds.sizes["point"] == len(pts)          # the closing repeat is dropped
+    assert ds.sizes["point"] == len(pts)  # the closing repeat is dropped
     assert np.allclose(ds.r.values, pts[:, 0], atol=1e-12) and np.allclose(ds.z.values, pts[:, 1], atol=1e-12)
     assert ds.r.attrs["units"] == "m" and ds.z.attrs["units"] == "m" and ds.r.attrs["unit_in_file"] == "mm"
-    assert list(ds.row.values) == list(range(3, 3 + len(pts)))   # comment line 1, header line 2
+    assert list(ds.row.values) == list(range(3, 3 + len(pts)))  # comment line 1, header line 2
     assert ds.attrs["source"] == str(path) and len(ds.attrs["sha256"]) == 64
     assert ds.attrs["closed_by_repeat"] == 1 and ds.attrs["comment"] == "default WheelGeometry outline"
     # area of the section: the same as the mapped mesh's
     from workbench.wheelfe import wheel_mesh
+
     assert ds.attrs["area"] == pytest.approx(wheel_mesh().area_integral(lambda r, z: np.ones_like(r)), rel=1e-9)
     # the same outline in metres, open and clockwise, is the same polygon
     other = load_outline(write_outline(tmp_path / "outline_m.csv", pts[::-1], unit="m", close=False))
@@ -51,8 +53,12 @@ CASES = [
     ("outline_r_not_positive.csv", 5, "r [mm]", "r must be > 0 m"),
     ("outline_too_few_points.csv", 4, None, "at least 4 distinct points, got 3"),
     ("outline_repeated_point.csv", 4, None, "repeats the previous point (row 3): no two consecutive identical"),
-    ("outline_self_intersecting.csv", 2, None,
-     "not simple: the edge from row 2 to row 3 crosses the edge from row 4 to row 5"),
+    (
+        "outline_self_intersecting.csv",
+        2,
+        None,
+        "not simple: the edge from row 2 to row 3 crosses the edge from row 4 to row 5",
+    ),
     ("outline_zero_area.csv", 2, None, "zero area"),
 ]
 
@@ -75,7 +81,11 @@ def test_all_cell_problems_at_once(tmp_path):
     with pytest.raises(wb.DataError) as info:
         load_outline(path)
     got = [(p.row, p.column, p.rule.split(" (")[0]) for p in info.value.problems]
-    assert got == [(3, "r [mm]", "not a number"), (5, "r [mm]", "r must be > 0 m and <= 1 m"), (5, "z [mm]", "not a number")]
+    assert got == [
+        (3, "r [mm]", "not a number"),
+        (5, "r [mm]", "r must be > 0 m and <= 1 m"),
+        (5, "z [mm]", "not a number"),
+    ]
 
 
 def test_all_polygon_problems_at_once(tmp_path):

@@ -4,7 +4,7 @@ import pytest
 import scipy.linalg as sla
 
 from workbench.wheelfe.assemble import Material, assemble
-from workbench.wheelfe.element import q8_shape, gauss_3x3
+from workbench.wheelfe.element import gauss_3x3, q8_shape
 from workbench.wheelfe.mesh import rectangle_mesh
 from workbench.wheelfe.model import polar_inertia, solid_mass
 

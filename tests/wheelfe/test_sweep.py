@@ -1,4 +1,5 @@
 """Diameter dependence: cached wear sweep, MAC tracking, df/dD, wheel_modes_at(D)."""
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -9,8 +10,31 @@ from workbench.wheelfe import WheelGeometry, wheel_modal_model
 from workbench.wheelfe.sweep import _cached, cached_sweep, diameter_sweep, worn_geometry
 from workbench.wheelfe.sweep import dfdD_table as sweep_table
 
-TABLE2 = ["(2,0)", "(3,0)", "(4,0)", "(5,0)", "(6,0)", "(7,0)", "(8,0)", "(2,R)", "(3,R)", "(4,R)", "(5,R)",
-          "(6,R)", "(7,R)", "(8,R)", "(2,1)", "(3,1)", "(4,1)", "(5,1)", "(6,1)", "(2,2)", "(3,2)", "(4,2)", "(2,C)"]
+TABLE2 = [
+    "(2,0)",
+    "(3,0)",
+    "(4,0)",
+    "(5,0)",
+    "(6,0)",
+    "(7,0)",
+    "(8,0)",
+    "(2,R)",
+    "(3,R)",
+    "(4,R)",
+    "(5,R)",
+    "(6,R)",
+    "(7,R)",
+    "(8,R)",
+    "(2,1)",
+    "(3,1)",
+    "(4,1)",
+    "(5,1)",
+    "(6,1)",
+    "(2,2)",
+    "(3,2)",
+    "(4,2)",
+    "(2,C)",
+]
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +102,9 @@ def test_wheel_modes_at_lies_between_the_bracketing_nodes(sweep, base):
     assert min(mt) <= m.attrs["mode_0C_mass"] <= max(mt)
     w = (sweep.diameter.values[ia] - D) / (sweep.diameter.values[ia] - sweep.diameter.values[ib])
     f2c = sweep.frequency.sel(mode="(2,C)").values
-    assert float(m.frequency.sel(mode="(2,C)")) == pytest.approx(4240.4 + (1 - w) * f2c[ia] + w * f2c[ib] - f2c[0], rel=1e-12)
+    assert float(m.frequency.sel(mode="(2,C)")) == pytest.approx(
+        4240.4 + (1 - w) * f2c[ia] + w * f2c[ib] - f2c[0], rel=1e-12
+    )
 
 
 def test_slope_equals_finite_difference_of_independent_solves(base):
@@ -110,8 +136,11 @@ def test_dfdD_table(sweep, base):
         assert row["f_measured_870mm"] == pytest.approx(row["f_measured_916mm"] + f[-1] - f[0], rel=1e-12)
     # end-interval slopes bracket the straight line's for a monotonically curved mode
     r = t.loc["(2,C)"]
-    assert min(r["slope_first_Hz_per_mm"], r["slope_last_Hz_per_mm"]) <= r["slope_Hz_per_mm"] \
+    assert (
+        min(r["slope_first_Hz_per_mm"], r["slope_last_Hz_per_mm"])
+        <= r["slope_Hz_per_mm"]
         <= max(r["slope_first_Hz_per_mm"], r["slope_last_Hz_per_mm"])
+    )
 
 
 @pytest.mark.parametrize("bad", [0.869, 0.9161, 0.5, float("nan"), "big"])
@@ -128,5 +157,9 @@ def test_disk_cache_round_trip(tmp_path):
     # bypass the memory cache: read back from disk
     g, m = WheelGeometry(), __import__("workbench.wheelfe", fromlist=["Material"]).Material()
     again = _cached.__wrapped__(g, kw["diameters"], 2, 2.0e3, 1.5e3, 1, m, 0.012, 0.5, str(tmp_path))
-    xr.testing.assert_allclose(first[["frequency", "psi", "modal_mass", "mac"]], again[["frequency", "psi", "modal_mass", "mac"]])
-    assert again.ambiguous.dtype == bool and list(again.label_here.values.ravel()) == list(first.label_here.values.ravel())
+    xr.testing.assert_allclose(
+        first[["frequency", "psi", "modal_mass", "mac"]], again[["frequency", "psi", "modal_mass", "mac"]]
+    )
+    assert again.ambiguous.dtype == bool and list(again.label_here.values.ravel()) == list(
+        first.label_here.values.ravel()
+    )

@@ -1,4 +1,5 @@
 """Model updating recovers a known dimension from FE-generated 'measurements'."""
+
 import pytest
 
 from workbench.wheelfe import WheelGeometry
@@ -35,7 +36,9 @@ def test_diameter_sweep():
     sw = diameter_sweep([0.916, 0.896, 0.876], labels=["(2,0)", "(3,R)", "(2,C)"], n_max=3, f_max=5.0e3)
     ref = wheel_modal_model(n_max=3, f_max=5.0e3)
     # same model at the nominal diameter (identical computation: 1e-9 relative)
-    assert float(sw.frequency.sel(diameter=0.916, mode="(3,R)")) == pytest.approx(float(ref.frequency.sel(mode="(3,R)")), rel=1e-9)
+    assert float(sw.frequency.sel(diameter=0.916, mode="(3,R)")) == pytest.approx(
+        float(ref.frequency.sel(mode="(3,R)")), rel=1e-9
+    )
     # a thinner rim lowers the rim-dominated (3,R) frequency monotonically
     assert np.all(np.diff(sw.frequency.sel(mode="(3,R)").values) < 0)
     # tracked by shape: successive MAC close to 1 (small diameter steps; 0.9 is a loose floor)

@@ -1,4 +1,5 @@
 """FE against closed-form thin-plate and thin-ring results."""
+
 import numpy as np
 import pytest
 
@@ -36,7 +37,8 @@ def test_annular_plate_clamped_inner_free_outer():
         err = np.abs(np.array(fe[:3]) / ref - 1)
         worst = max(worst, err.max())
         # Kirchhoff theory neglects shear and rotary inertia: FE (3D solid) within 1 % for (n, m) n <= 4, m <= 2
-        print(f"plate n={n}: FE {np.round(fe[:3], 2)} Hz, Kirchhoff {np.round(ref, 2)} Hz, err % {np.round(100 * (np.array(fe[:3]) / ref - 1), 3)}")
+        pct = np.round(100 * (np.array(fe[:3]) / ref - 1), 3)
+        print(f"plate n={n}: FE {np.round(fe[:3], 2)} Hz, Kirchhoff {np.round(ref, 2)} Hz, err % {pct}")
         assert np.all(err < 0.01), (n, fe[:3], ref)
     print("annular plate worst relative error", worst)
 
@@ -45,11 +47,11 @@ def test_thin_ring_in_plane_and_out_of_plane():
     R, a = 0.5, 0.01  # square section a x a, R / a = 50
     mesh = rectangle_mesh(R - a / 2, R + a / 2, -a / 2, a / 2, 4, 4)
     model = assemble(mesh, Material(E, NU, RHO))
-    A, I = a * a, a**4 / 12
+    A, Iy = a * a, a**4 / 12
     J = rectangle_torsion_constant(a, a)
     for n in range(2, 6):
-        f_in = ring_inplane_frequency(n, R, E, RHO, A, I)
-        f_out = ring_outofplane_frequency(n, R, E, NU, RHO, A, I, J)
+        f_in = ring_inplane_frequency(n, R, E, RHO, A, Iy)
+        f_out = ring_outofplane_frequency(n, R, E, NU, RHO, A, Iy, J)
         modes = solve_harmonic(model, n, 1.2 * max(f_in, f_out), None)
         found = {"in": None, "out": None}
         for f, s in zip(modes.frequency, modes.shapes):
@@ -57,8 +59,10 @@ def test_thin_ring_in_plane_and_out_of_plane():
             key = "out" if ax > 0.5 else "in"
             if found[key] is None and f > 1.0:
                 found[key] = f
-        print(f"ring n={n}: in-plane FE {found['in']:.2f} Hz vs {f_in:.2f} Hz ({100 * (found['in'] / f_in - 1):+.3f} %), "
-              f"out-of-plane FE {found['out']:.2f} Hz vs {f_out:.2f} Hz ({100 * (found['out'] / f_out - 1):+.3f} %)")
+        print(
+            f"ring n={n}: in-plane FE {found['in']:.2f} Hz vs {f_in:.2f} Hz ({100 * (found['in'] / f_in - 1):+.3f} %), "
+            f"out-of-plane FE {found['out']:.2f} Hz vs {f_out:.2f} Hz ({100 * (found['out'] / f_out - 1):+.3f} %)"
+        )
         # thin-ring theory (R/a = 50) neglects shear, rotary inertia and curvature corrections of order
         # (a/R)^2 n^2: observed < 0.2 % for n = 2..5; tolerance 0.5 % in and out of plane
         assert found["in"] == pytest.approx(f_in, rel=0.005), n

@@ -1,4 +1,5 @@
 """The wheel model: mesh, classification, contact Dataset (schema, convention, invariance), convergence."""
+
 import numpy as np
 import pytest
 
@@ -57,7 +58,9 @@ def test_psi_psi_over_mass_is_normalisation_invariant(small_model):
     ds, sol = small_model
     node = sol.mesh.points["contact"]
     # the mass-normalised amplitudes, in the same mode order as the Dataset (sorted by frequency)
-    rows = sorted(((h.n, f, h.shapes[i]) for h in sol.harmonics for i, f in enumerate(h.frequency)), key=lambda x: (x[1], x[0]))
+    rows = sorted(
+        ((h.n, f, h.shapes[i]) for h in sol.harmonics for i, f in enumerate(h.frequency)), key=lambda x: (x[1], x[0])
+    )
     assert len(rows) == ds.sizes["mode"]
     for k, (n, f, shape) in enumerate(rows):
         phi = contact_amplitudes(n, shape, node)

@@ -12,8 +12,8 @@ Units: SI throughout. Creepage ``lambda`` is a fraction (0.0062, not 0.62 %), sp
 in m. ``mu1`` and its gradient ``d mu1 / d lambda`` are dimensionless (gradient per unit creepage);
 ``g = F3 / V * d mu1 / d lambda`` (the creepage factor of the loop gain, Eq. 11) is in N s/m.
 
-Ranges: mu0, speed, wheel load, half-axes and shear modulus are checked against :mod:`workbench.ranges`; a result that is not
-finite is a ModelError.
+Ranges: mu0, speed, wheel load, half-axes and shear modulus are checked against :mod:`workbench.ranges`; a result
+that is not finite is a ModelError.
 
 Symmetry: mu1 is odd in lambda and its gradient is even.  Everything is evaluated for |lambda| (where ``v = lambda V0``
 is analytic, so the complex step works for the second derivative) and mapped back with the symmetry.  At lambda = 0

@@ -34,6 +34,7 @@ kinetic-energy mass of one partner: ``T = omega^2 modal_mass / 2`` for unit cont
 receptance residue), independent of the scaling.  A mode with no motion at the contact (relative amplitude below
 1e-9) keeps unit modal mass and its (tiny) psi.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -89,20 +90,52 @@ def modal_model_dataset(solution, material, contact_node: int | None = None, reg
     ds = xr.Dataset(
         data_vars=dict(
             frequency=("mode", np.array([d["f"] for d in rows]), {"units": "Hz", "long_name": "natural frequency"}),
-            damping_ratio=("mode", np.full(nm, np.nan), {"units": "1", "long_name": "modal damping ratio (not set by the FE)"}),
-            modal_mass=("mode", np.array([d["mass"] for d in rows]), {"units": "kg", "long_name": "modal mass for the psi normalisation"}),
-            psi=(("mode", "direction"), np.array([d["psi"] for d in rows]).reshape(nm, 3), {"units": "1", "long_name": "contact-point mode-shape amplitude", "convention": CONVENTION}),
-            energy_share=(("mode", "motion"), np.array([d["cls"].shares for d in rows]).reshape(nm, 4), {"units": "1", "long_name": "kinetic-energy share of rigid rim-section motions (classify.MOTIONS)"}),
-            rigid_fraction=("mode", np.array([d["cls"].rigid_fraction for d in rows]), {"units": "1", "long_name": "share of the rim kinetic energy in rigid rim-section motion"}),
-            ambiguous=("mode", np.array([d["cls"].ambiguous for d in rows], dtype=bool), {"long_name": "largest share below 2/3, or rim-rotation mode without web nodal circle labelled (n,R)"}),
+            damping_ratio=(
+                "mode",
+                np.full(nm, np.nan),
+                {"units": "1", "long_name": "modal damping ratio (not set by the FE)"},
+            ),
+            modal_mass=(
+                "mode",
+                np.array([d["mass"] for d in rows]),
+                {"units": "kg", "long_name": "modal mass for the psi normalisation"},
+            ),
+            psi=(
+                ("mode", "direction"),
+                np.array([d["psi"] for d in rows]).reshape(nm, 3),
+                {"units": "1", "long_name": "contact-point mode-shape amplitude", "convention": CONVENTION},
+            ),
+            energy_share=(
+                ("mode", "motion"),
+                np.array([d["cls"].shares for d in rows]).reshape(nm, 4),
+                {"units": "1", "long_name": "kinetic-energy share of rigid rim-section motions (classify.MOTIONS)"},
+            ),
+            rigid_fraction=(
+                "mode",
+                np.array([d["cls"].rigid_fraction for d in rows]),
+                {"units": "1", "long_name": "share of the rim kinetic energy in rigid rim-section motion"},
+            ),
+            ambiguous=(
+                "mode",
+                np.array([d["cls"].ambiguous for d in rows], dtype=bool),
+                {"long_name": "largest share below 2/3, or rim-rotation mode without web nodal circle labelled (n,R)"},
+            ),
         ),
         coords=dict(
             mode=("mode", labels),
-            direction=("direction", np.array([1, 2, 3]), {"long_name": "1 = circumferential (+theta), 2 = axial (+z), 3 = radial (+r)"}),
+            direction=(
+                "direction",
+                np.array([1, 2, 3]),
+                {"long_name": "1 = circumferential (+theta), 2 = axial (+z), 3 = radial (+r)"},
+            ),
             motion=("motion", list(MOTIONS)),
             n=("mode", np.array([d["n"] for d in rows], dtype=int), {"long_name": "nodal diameters"}),
             family=("mode", [d["cls"].family for d in rows]),
-            m=("mode", np.array([d["cls"].m for d in rows], dtype=int), {"long_name": "nodal circles (axial), -1 otherwise"}),
+            m=(
+                "mode",
+                np.array([d["cls"].m for d in rows], dtype=int),
+                {"long_name": "nodal circles (axial), -1 otherwise"},
+            ),
         ),
         attrs=dict(
             title="wheel modal model from the axisymmetric harmonic FE (workbench.wheelfe)",

@@ -10,6 +10,7 @@
 
 ``save_all(report, out_dir)`` writes them as PNG (the ``workbench wheel-report`` command).
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -22,8 +23,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-__all__ = ["mesh_figure", "mode_shapes_figure", "fe_vs_measured_figure", "dfdD_figure", "save_all",
-           "SHAPE_MODES"]
+__all__ = ["mesh_figure", "mode_shapes_figure", "fe_vs_measured_figure", "dfdD_figure", "save_all", "SHAPE_MODES"]
 
 SHAPE_MODES = ("(2,0)", "(2,C)", "(7,R)")
 _Q8_RING = [0, 4, 1, 5, 2, 6, 3, 7, 0]
@@ -32,8 +32,8 @@ _FAMILY_COLOURS = {"axial": "tab:blue", "radial": "tab:orange", "circumferential
 
 def _edges(nodes_rz: np.ndarray, elements: np.ndarray):
     """Element outlines as line segments in (z, r) plot coordinates."""
-    pts = nodes_rz[elements[:, _Q8_RING]]          # (E, 9, 2) in (r, z)
-    return pts[..., ::-1]                          # -> (z, r)
+    pts = nodes_rz[elements[:, _Q8_RING]]  # (E, 9, 2) in (r, z)
+    return pts[..., ::-1]  # -> (z, r)
 
 
 def mesh_figure(mesh, title: str = "wheel cross-section mesh") -> Figure:
@@ -69,20 +69,34 @@ def mode_shapes_figure(mesh, modes: dict, scale: float = 0.06) -> Figure:
         shape = np.asarray(shape, float)
         amp = np.max(np.abs(shape))
         s = scale * height / amp if amp > 0 else 1.0
-        deformed = nodes + s * shape[:, :2]        # (r + s U_r, z + s U_z)
+        deformed = nodes + s * shape[:, :2]  # (r + s U_r, z + s U_z)
         ax.add_collection(LineCollection(_edges(nodes, mesh.elements), colors="0.8", linewidths=0.4))
         ax.add_collection(LineCollection(_edges(deformed, mesh.elements), colors="0.25", linewidths=0.5))
-        sc = ax.scatter(deformed[:, 1], deformed[:, 0], c=shape[:, 2] / amp, s=2.5, linewidths=0, cmap="coolwarm", vmin=-1, vmax=1)
+        sc = ax.scatter(
+            deformed[:, 1], deformed[:, 0], c=shape[:, 2] / amp, s=2.5, linewidths=0, cmap="coolwarm", vmin=-1, vmax=1
+        )
         if c is not None:
             p0 = nodes[c]
-            d = np.array([psi[1], psi[2]], float)      # (axial, radial) at the contact
+            d = np.array([psi[1], psi[2]], float)  # (axial, radial) at the contact
             L = 0.25 * height
-            ax.annotate("", xy=(p0[1] + L * d[0], p0[0] + L * d[1]), xytext=(p0[1], p0[0]),
-                        arrowprops=dict(arrowstyle="-|>", color="tab:red", lw=1.8))
-            ax.annotate("", xy=(p0[1] + L * d[0], p0[0]), xytext=(p0[1], p0[0]),
-                        arrowprops=dict(arrowstyle="-|>", color="tab:purple", lw=1.0))
-            ax.annotate("", xy=(p0[1], p0[0] + L * d[1]), xytext=(p0[1], p0[0]),
-                        arrowprops=dict(arrowstyle="-|>", color="tab:purple", lw=1.0))
+            ax.annotate(
+                "",
+                xy=(p0[1] + L * d[0], p0[0] + L * d[1]),
+                xytext=(p0[1], p0[0]),
+                arrowprops=dict(arrowstyle="-|>", color="tab:red", lw=1.8),
+            )
+            ax.annotate(
+                "",
+                xy=(p0[1] + L * d[0], p0[0]),
+                xytext=(p0[1], p0[0]),
+                arrowprops=dict(arrowstyle="-|>", color="tab:purple", lw=1.0),
+            )
+            ax.annotate(
+                "",
+                xy=(p0[1], p0[0] + L * d[1]),
+                xytext=(p0[1], p0[0]),
+                arrowprops=dict(arrowstyle="-|>", color="tab:purple", lw=1.0),
+            )
             ax.plot(p0[1], p0[0], "o", color="tab:red", ms=5)
         ax.set_aspect("equal")
         ax.autoscale_view()
@@ -90,8 +104,11 @@ def mode_shapes_figure(mesh, modes: dict, scale: float = 0.06) -> Figure:
         ax.set_xlabel("z [m]")
         ax.set_ylabel("r [m]")
     fig.colorbar(sc, ax=axes[0, -1], shrink=0.6, label="U_theta / max|U| (circumferential, out of plane)")
-    fig.suptitle("mode shapes: deformed section (grey: undeformed); red arrow = contact displacement "
-                 "(psi2 axial, psi3 radial), purple = components", fontsize=9)
+    fig.suptitle(
+        "mode shapes: deformed section (grey: undeformed); red arrow = contact displacement "
+        "(psi2 axial, psi3 radial), purple = components",
+        fontsize=9,
+    )
     return fig
 
 
@@ -140,8 +157,9 @@ def dfdD_figure(dfdD, sweep=None, modes=("(2,C)", "(6,R)", "(7,R)")) -> Figure:
     ax.axhline(0, color="k", lw=0.8)
     ax.set_xticks(x, t["mode"], rotation=60, fontsize=8)
     ax.set_ylabel("df/dD [Hz/mm] (fit 916-870 mm)")
-    ax.set_title("FE frequency change per mm of tread diameter\n(blue axial, orange radial, green circumferential)",
-                 fontsize=9)
+    ax.set_title(
+        "FE frequency change per mm of tread diameter\n(blue axial, orange radial, green circumferential)", fontsize=9
+    )
     ax.grid(alpha=0.3, axis="y")
     if sweep is not None:
         ax = axes[0, 1]
@@ -163,6 +181,7 @@ def dfdD_figure(dfdD, sweep=None, modes=("(2,C)", "(6,R)", "(7,R)")) -> Figure:
 
 def _shape_data(fe, solution, labels=SHAPE_MODES) -> dict:
     from .sweep import label_shapes
+
     tab = label_shapes(fe, solution)
     out = {}
     for lab in labels:

@@ -12,6 +12,7 @@ web centre polyline, for the nodal-circle count).  Straight polygon edges only (
 ``wheel_outline(geometry)`` gives the outline polygon of a parametric wheel (sharp corners; curved web faces are
 sampled), used to check the polygon path against the mapped mesher (tests/wheelfe/test_polygon.py).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -116,7 +117,9 @@ def polygon_mesh(
     rb = float(pts[:, 0].min()) if bore_radius is None else float(bore_radius)
     mesh.node_sets["bore"] = mesh.nodes_at_radius(rb, tol=1e-7)
     # boundary nodes: on an edge used by one element only
-    edges = np.concatenate([elements[:, [0, 4, 1]], elements[:, [1, 5, 2]], elements[:, [2, 6, 3]], elements[:, [3, 7, 0]]])
+    edges = np.concatenate(
+        [elements[:, [0, 4, 1]], elements[:, [1, 5, 2]], elements[:, [2, 6, 3]], elements[:, [3, 7, 0]]]
+    )
     key = np.sort(edges[:, [0, 2]], axis=1)
     _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     boundary = np.unique(edges[cnt[inv.ravel()] == 1])
