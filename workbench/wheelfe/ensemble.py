@@ -39,7 +39,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..errors import DataError, ModelError, Problem
 from .contact import contact_amplitudes
-from .sweep import _source_hash, cache_dir, worn_geometry
+from .sweep import D_MAX, D_MIN, _source_hash, cache_dir, worn_geometry
 from .wheelset import SYMMETRIES, WheelsetGeometry, _sorted_shapes, solve_wheelset
 from .wheelset_update import WheelsetUpdate, apply_parameters, load_update
 
@@ -55,7 +55,7 @@ __all__ = [
 ]
 
 #: Diameters [m] of each member's sweep: 916 -> 870 mm in 6 nodes (9.2 mm apart).
-ENSEMBLE_DIAMETERS = tuple(float(x) for x in np.round(np.linspace(0.916, 0.870, 6), 7))
+ENSEMBLE_DIAMETERS = tuple(float(x) for x in np.round(np.linspace(D_MAX, D_MIN, 6), 7))
 ENSEMBLE_VERSION = 1
 
 

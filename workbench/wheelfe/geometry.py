@@ -30,10 +30,11 @@ Blocks (all mapped, quadratic serendipity elements, shared nodes on common edges
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .. import paper
 from ..errors import ModelError
 from .mesh import Block, Mesh, mesh_blocks, ruled_block, segment
 
@@ -48,12 +49,13 @@ DEFAULT_ELEMENT_SIZE = 0.012
 class WheelGeometry:
     """Dimensions [m] of the wheel cross-section.  All defaults are ASSUMPTIONS (no drawing in the paper)."""
 
-    #: Rolling diameter at the contact point (paper Sec. 4.2: "a 916 mm freight wheel"; taken at the contact point).
-    diameter: float = 0.916
+    #: Rolling diameter at the contact point (paper Sec. 4.2: "a 916 mm freight wheel"; taken at the contact point;
+    #: read from ``data/paper/wheel.toml``).
+    diameter: float = field(default_factory=lambda: paper.get("wheel.diameter"))
     #: Axial width of the rim including the flange, back of flange to field face (assumed AAR 5.5 in = 140 mm).
     rim_width: float = 0.140
-    #: Axial distance of the contact point from the back of flange (paper Sec. 4.2: 105 mm).
-    contact_offset: float = 0.105
+    #: Axial distance of the contact point from the back of flange (paper Sec. 4.2: 105 mm; ``data/paper/wheel.toml``).
+    contact_offset: float = field(default_factory=lambda: paper.get("wheel.contact_from_back_of_flange"))
     #: Tread conicity (1:20 cone), radius decreases towards the field face.
     tread_taper: float = 1.0 / 20.0
     #: Radial depth of the rim, tread at the contact point to the (flat) rim underside (assumed 55 mm).
@@ -80,8 +82,8 @@ class WheelGeometry:
     hub_z_back: float = -0.010
     #: Outer radius of the hub (assumed 140 mm).
     hub_outer_radius: float = 0.140
-    #: Bore radius (200 mm bore, issue text; the FE model is clamped there).
-    bore_radius: float = 0.100
+    #: Bore radius (half the 200 mm bore of ``data/paper/wheel.toml``, an assumption; the wheel FE is clamped there).
+    bore_radius: float = field(default_factory=lambda: paper.get("wheel.bore_diameter") / 2)
     #: Radius of the circular fillets web-to-rim underside, both faces (0 = sharp corner).
     fillet_rim: float = 0.0
     #: Radius of the circular fillets web-to-hub, both faces (0 = sharp corner).

@@ -39,6 +39,7 @@ import pandas as pd
 import xarray as xr
 from scipy.optimize import linear_sum_assignment
 
+from .. import paper
 from ..errors import ModelError
 from .assemble import Material
 from .geometry import DEFAULT_ELEMENT_SIZE, WheelGeometry
@@ -57,7 +58,7 @@ __all__ = [
 ]
 
 #: In-service diameter range of wheel type A [m] (paper Sec. 5.1).
-D_MIN, D_MAX = 0.870, 0.916
+D_MIN, D_MAX = paper.get("field.diameter_min"), paper.get("field.diameter_max")
 #: Default sweep nodes: 916 mm down to 870 mm in 11 steps of 4.6 mm (first node = the new wheel).
 DEFAULT_DIAMETERS = tuple(float(x) for x in np.round(np.linspace(D_MAX, D_MIN, 11), 7))
 SWEEP_VERSION = 2
