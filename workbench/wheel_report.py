@@ -33,6 +33,7 @@ import pandas as pd
 import xarray as xr
 from scipy.optimize import lsq_linear
 
+from .io.csv_safe import escape_frame
 from .labels import parse_mode_label
 from .wheel_model import dfdD_table, resolve_modal_test
 from .wheelfe import figures as figure_module
@@ -243,7 +244,7 @@ def _write_csv(df: pd.DataFrame, path: Path, header: Sequence[str]) -> Path:
     with open(path, "w", encoding="utf-8") as fh:
         for line in header:
             fh.write(f"# {line}\n")
-        df.to_csv(fh, index=False, float_format="%.6g")
+        escape_frame(df).to_csv(fh, index=False, float_format="%.6g")    # text escaped (io.csv_safe)
     return path
 
 

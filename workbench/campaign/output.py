@@ -14,6 +14,8 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
+from ..io.csv_safe import escape_frame
+
 __all__ = ["DISPLAY_UNITS", "for_people", "write_step"]
 
 # SI unit of a column header -> (unit written for people, factor from SI)
@@ -63,7 +65,7 @@ class _Writer:
         with open(p, "w", encoding="utf-8") as fh:
             if self.synthetic:      # every table says it, not only the summary
                 fh.write(_SYNTHETIC_LINE)
-            for_people(df).to_csv(fh, index=False, float_format="%.10g")
+            escape_frame(for_people(df)).to_csv(fh, index=False, float_format="%.10g")   # io.csv_safe
         self.files.append(p)
 
     def fig(self, f, name):

@@ -37,6 +37,7 @@ import pandas as pd
 import xarray as xr
 
 from ..errors import ModelError
+from ..io.csv_safe import write_csv
 from ..io.netcdf import write_dataset
 from ..labels import STABLE
 from ..physics.creep import CreepLaw
@@ -287,6 +288,6 @@ def write_chart(chart: xr.Dataset, out, which: str = "dominant_mode") -> dict[st
         table.insert(k + 1, f"{t}_imag", table[t].values.imag)
         table = table.drop(columns=t)
     table = table.rename(columns={"frequency": "frequency [Hz]", "feature_frequency": "feature_frequency [Hz]"})
-    table.to_csv(paths["instabilities"], index=False, float_format="%.10g")
-    dominance_regions(chart, which).to_csv(paths["regions"], index=False, float_format="%.10g")
+    write_csv(table, paths["instabilities"], float_format="%.10g")         # text escaped (io.csv_safe)
+    write_csv(dominance_regions(chart, which), paths["regions"], float_format="%.10g")
     return paths
