@@ -104,6 +104,8 @@ class SquealCase:
                                             f"{type(self.wheel_modes).__name__} {self.wheel_modes!r:.60}")
         _check_bool("stationary", self.stationary)
         try:
+            if isinstance(self.diameter, (str, bytes)):
+                raise TypeError
             diameter = float(self.diameter)
         except (TypeError, ValueError):
             raise ModelError("diameter", f"must be a number [m], got {self.diameter!r}") from None

@@ -20,7 +20,6 @@ import xarray as xr
 
 from . import paper
 from .case import SquealCase, paper_case
-from .io.csv_safe import escape_frame
 from .labels import split_wave
 from .squeal.directions import sectors
 from .squeal.mechanism import FIG11_WINDOW
@@ -431,7 +430,7 @@ def write_comparison(table: pd.DataFrame, out_dir) -> tuple[Path, Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     csv = out / "paper_comparison.csv"
-    escape_frame(table).to_csv(csv, index=False)     # text escaped (workbench.io.csv_safe)
+    table.to_csv(csv, index=False)
     md = out / "paper_comparison.md"
     md.write_text(comparison_markdown(table))
     return csv, md
