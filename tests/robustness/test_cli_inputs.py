@@ -129,3 +129,19 @@ def test_the_defaults_and_the_papers_values_pass_the_checks():
     mechanism.check(SimpleNamespace(**case, creepage=0.62, frequency=4200.0, window=[4150.0, 4250.0]))
     assert stability._sweep("0.3:1.5:0.005").size == 241
     assert stability._sweep("-1.5:1.5:0.01").size == 301
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--factors", "1000"], "kh: must be >= 1e+07 N/m and <= 1e+11 N/m"),
+    (["--parameters", "modal_mass(2,C)", "--factors", "1e9"], "modes.modal_mass: must be > 0 kg and <= 1e+06 kg"),
+])
+def test_sensitivity_factor_out_of_a_parameters_range_is_refused_before_the_charts(argv, words, tmp_path, capsys,
+                                                                                  monkeypatch):
+    import workbench.case
+
+    def started(*args, **kwargs):
+        raise AssertionError("a chart was computed although a factor is out of range")
+    monkeypatch.setattr(workbench.case.SquealCase, "stability_chart", started)
+    code, err = run_cli(["sensitivity", *argv, "--out", str(tmp_path / "out")], capsys)
+    assert code == 2 and words in err and "Traceback" not in err, err
+    assert not (tmp_path / "out").exists()

@@ -24,7 +24,7 @@ def check(args) -> int:
     in_range("--fmax", args.fmax, "frequency")
     number("--fmax", args.fmax, low=args.fmin, unit="Hz", why="the last frequency is not below the first")
     number("--df", args.df, low=0.0, low_open=True, unit="Hz")
-    return work_size("--df", count_of(args.fmin, args.fmax, args.df * (1 - 1e-12)), "frequencies",
+    return work_size("--df", count_of(args.fmin, args.fmax, args.df), "frequencies",
                      "use a larger --df or a narrower --fmin/--fmax")
 
 
