@@ -145,3 +145,10 @@ def test_sensitivity_factor_out_of_a_parameters_range_is_refused_before_the_char
     code, err = run_cli(["sensitivity", *argv, "--out", str(tmp_path / "out")], capsys)
     assert code == 2 and words in err and "Traceback" not in err, err
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("scheduler, words", [("foo", "or a distributed scheduler address"),
+                                              ("tcp://127.0.0.1:1", "nothing answers at tcp://127.0.0.1:1")])
+def test_validate_scheduler_is_checked_before_any_work(scheduler, words, tmp_path, capsys, no_work):
+    code, err = run_cli(["validate", "--scheduler", scheduler, "--out", str(tmp_path / "v")], capsys)
+    assert code == 2 and words in err and "Traceback" not in err, err

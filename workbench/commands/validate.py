@@ -53,8 +53,31 @@ def check(args):
     work_size("--n-creepage", args.n_creepage, "prior")
     work_size("--n-boot", args.n_boot, "resamples")
     work_size("--n-permutations", args.n_permutations, "resamples")
+    _check_scheduler(args.scheduler)
     events = None if args.events is None else load_events(args.events)   # bad files are refused now, not after
     return events, None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads)   # the model runs
+
+
+_LOCAL_SCHEDULERS = ("threads", "processes", "sync", "synchronous", "single-threaded")
+
+
+def _check_scheduler(text: str) -> None:
+    """A local scheduler's name, or the address of a distributed scheduler that answers (checked now, in 5 s)."""
+    import re
+    import socket
+
+    from ..errors import OptionError
+    if text in _LOCAL_SCHEDULERS:
+        return
+    m = re.fullmatch(r"(?:tcp://)?(?P<host>[\w.-]+):(?P<port>\d{1,5})", text)
+    if m is None:
+        raise OptionError("--scheduler", f"{', '.join(_LOCAL_SCHEDULERS)} or a distributed scheduler address "
+                                         f"(tcp://host:port), got {text!r}")
+    try:
+        socket.create_connection((m["host"], int(m["port"])), timeout=5.0).close()
+    except OSError as exc:
+        raise OptionError("--scheduler", f"nothing answers at {text} ({exc.strerror or type(exc).__name__}): "
+                                         "start the scheduler first or choose a local one") from None
 
 
 def run(args) -> int:
