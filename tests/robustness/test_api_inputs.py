@@ -29,7 +29,8 @@ def test_absurd_operating_points_are_refused_by_the_declared_ranges(override, ar
 
 
 @pytest.mark.parametrize("override, argument", [({"speed": np.nan}, "speed"), ({"kh": -8e8}, "kh"),
-                                                ({"wheel_load": np.inf}, "wheel_load"), ({"speed": "fast"}, "speed")])
+                                                ({"wheel_load": np.inf}, "wheel_load"), ({"speed": "fast"}, "speed"),
+                                                ({"kh": "big"}, "kh"), ({"wheel_load": "heavy"}, "wheel_load")])
 def test_nan_negative_and_text_operating_points_are_refused(override, argument):
     with pytest.raises(ModelError) as info:
         paper_case(wheel_modes=SYNTH, **override)

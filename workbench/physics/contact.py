@@ -52,7 +52,10 @@ def kh_calibration() -> tuple[tuple[float, float], ...]:
 
 
 def _positive(name, value):
-    v = np.asarray(value, dtype=float)
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ModelError(name, f"must be a number, got {value!r}") from None
     if not np.all(np.isfinite(v)) or np.any(v <= 0):
         raise ModelError(name, f"must be finite and > 0, got {value!r}")
     return v

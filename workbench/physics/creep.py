@@ -123,7 +123,10 @@ class CreepLaw:
     def __post_init__(self):
         positive = ("mu0", "shear_modulus", "a", "b", "wheel_load", "c11", "speed", "k_a", "k_s")
         for name in positive:
-            value = np.asarray(getattr(self, name), dtype=float)
+            try:
+                value = np.asarray(getattr(self, name), dtype=float)
+            except (TypeError, ValueError):
+                raise ModelError(name, f"must be a number, got {getattr(self, name)!r}") from None
             if not np.all(np.isfinite(value)) or np.any(value <= 0):
                 raise ModelError(name, f"must be finite and > 0, got {getattr(self, name)!r}")
         for name in ("k_a", "k_s"):
