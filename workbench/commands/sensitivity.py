@@ -78,10 +78,13 @@ def _run(args, out) -> int:
         print(f"  chart {done}/{total}: {text}", file=sys.stderr)
 
     factors = {} if args.factors is None else {"factors": args.factors}
-    from ..squeal.sensitivity import DEFAULT_FACTORS, PARAMETERS
+    from ..squeal.sensitivity import DEFAULT_FACTORS, PARAMETERS, MissingMode
     for name in args.parameters or PARAMETERS:          # a factor that takes a parameter out of its declared
         for factor in args.factors or DEFAULT_FACTORS:  # range is refused now, not after the first charts
-            case.perturbed(name, factor).mobility_operator
+            try:
+                case.perturbed(name, factor).mobility_operator
+            except MissingMode:                         # skipped by the study, with a note
+                break
     res = case.sensitivity(lam, parameters=args.parameters, progress=progress, f_max=args.fmax, **factors)
     from ..io.csv_safe import write_csv
     paths = [out / "sensitivity.csv", out / "summary.csv", out / "sensitivity.png"]
