@@ -1,7 +1,7 @@
 # ---
 # jupyter:
 #   jupytext:
-#     formats: py:percent
+#     formats: ipynb,py:percent
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -13,28 +13,33 @@
 #
 # *Frequency domain model for railway wheel squeal resulting from unsteady longitudinal creepage*: the model
 # figures recomputed by the workbench with its own FE-derived wheel modal model
-# (`data/wheel/wheel_modes_type_A_916mm.csv`). Executed by the test suite (`tests/test_notebooks.py`).
-# Set `OUT` to a directory to keep the figures.
+# (`data/wheel/wheel_modes_type_A_916mm.csv`). Executed by the test suite (`tests/test_notebooks.py`) and by
+# `workbench report`; the figures are shown inline and written to `out_dir` (a parameter).
+
+# %% tags=["parameters"]
+import os
+
+out_dir = os.environ.get("WORKBENCH_NOTEBOOK_OUT", "out/notebooks/paper_figures")
 
 # %%
-import os
+# %matplotlib inline
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
 import workbench as wb
-from workbench import paper, plots
+from workbench import datasets, paper, plots
+from workbench.notebook_report import record_inputs
 from workbench.report import comparison_markdown, fig11_window, paper_comparison
 from workbench.squeal import dominance_regions
 
-OUT = Path(os.environ.get("WORKBENCH_NOTEBOOK_OUT", "out/notebooks/paper_figures"))
+OUT = Path(out_dir)
 OUT.mkdir(parents=True, exist_ok=True)
 case = wb.paper_case()
 print(case.summary())
+inputs = record_inputs([datasets.path(name) for name in sorted(datasets.registry())
+               if name.startswith("paper/") or name == "wheel/wheel_modes_type_A_916mm.csv"])
 
 # %% [markdown]
 # ## Fig. 2 — adhesion curve (Polach, Kraft falling friction, 60 km/h)
@@ -102,5 +107,7 @@ fig.savefig(OUT / "fig21_directions.png", dpi=110)
 # ## The paper's claims against the workbench
 
 # %%
+from IPython.display import Markdown, display  # noqa: E402
+
 table = paper_comparison(case)
-print(comparison_markdown(table[["claim", "paper", "ours", "agree"]]))
+display(Markdown(comparison_markdown(table[["claim", "section", "paper", "ours", "agree", "note"]])))

@@ -10,7 +10,8 @@ from numpydoc.docscrape import ClassDoc, FunctionDoc
 
 # The public API: the __all__ of these modules.
 PUBLIC = ["workbench", "workbench.io", "workbench.paper", "workbench.datasets", "workbench.ranges",
-          "workbench.physics", "workbench.squeal", "workbench.case", "workbench.campaign", "workbench.wheelfe", "workbench.wheel_model"]
+          "workbench.physics", "workbench.squeal", "workbench.case", "workbench.campaign", "workbench.wheelfe", "workbench.wheel_model",
+          "workbench.notebook_report"]
 # Modules whose docstrings are still being brought to the standard (issue "One house"); must end empty.  A module
 # listed here that passes makes the test fail (strict xfail), so the list only shrinks.
 PENDING: set[str] = set()

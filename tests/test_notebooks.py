@@ -15,5 +15,7 @@ def test_notebook_executes(path, tmp_path, monkeypatch):
     nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parents[1])}}).execute()
     assert any(tmp_path.glob("*.png")), "the notebook wrote no figure"
-    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.output_type == "error"]
-    assert not errors
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    assert not [o for o in outputs if o.output_type == "error"]
+    # inline figures (not Agg): the executed notebook holds its figures, as Jupyter shows them
+    assert sum("image/png" in o.get("data", {}) for o in outputs) >= 5

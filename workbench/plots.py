@@ -1,9 +1,14 @@
 """Figures. Plot functions take datasets and return matplotlib figures; they compute nothing of the model."""
 from __future__ import annotations
 
+import os
+
 import matplotlib
 
-matplotlib.use("Agg")
+# Agg (files, no display) unless a backend was asked for: a Jupyter kernel sets MPLBACKEND to its inline
+# backend, so figures made in an executed notebook are kept in it
+if not os.environ.get("MPLBACKEND"):
+    matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
