@@ -14,9 +14,18 @@ import pandas as pd
 import pytest
 
 from workbench.errors import ModelError
-from workbench.notebook_report import (HEADLINE_MODELS, HEADLINE_SCORES, INPUTS_MIME, NOTEBOOK_DIR,
-                                       ExecutedNotebook, NotebookSpec, headline_html, inject_parameters,
-                                       notebook_specs, render_html)
+from workbench.notebook_report import (
+    HEADLINE_MODELS,
+    HEADLINE_SCORES,
+    INPUTS_MIME,
+    NOTEBOOK_DIR,
+    ExecutedNotebook,
+    NotebookSpec,
+    headline_html,
+    inject_parameters,
+    notebook_specs,
+    render_html,
+)
 
 NB_HEADER = "# ---\n# jupyter:\n#   jupytext:\n#     formats: py:percent\n# ---\n\n"
 

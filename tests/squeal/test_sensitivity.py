@@ -168,3 +168,31 @@ def test_cli_writes_its_files_and_skips_a_missing_mode(tmp_path, capsys, synth):
     assert set(regions.parameter) == {"kh"} and set(regions.factor) == {0.9, 1.0}
     text = capsys.readouterr().out
     assert "(2,C)B max loop gain" in text and "skipped" in text
+
+
+def test_damping_keeps_critically_damped_modes_at_one():
+    """The shipped model sets (1,R) critically damped (zeta = 1, Sec. 4.2): ``damping`` x 1.1 or 1.25 (the default
+    factors) scales every other mode and leaves (1,R) at 1 instead of refusing; a mode pushed above 1 is refused."""
+    from workbench.datasets import fetch
+    from workbench.io import load_wheel_modes
+    modes = load_wheel_modes(fetch("wheel/wheel_modes_type_A_916mm.csv"))
+    zeta = modes["damping_ratio"].values
+    critical = zeta >= 1.0
+    assert list(modes["mode"].values[critical]) == ["(1,R)"]
+    p = Parameter.parse("damping")
+    new = scale_modes(modes, p, 1.25)["damping_ratio"].values
+    np.testing.assert_array_equal(new[critical], 1.0)
+    np.testing.assert_allclose(new[~critical], 1.25 * zeta[~critical])
+    assert modal_value(modes, p)[0] == pytest.approx(np.mean(zeta[~critical]))
+    near = modes.copy(deep=True)
+    near["damping_ratio"].values[0] = 0.95          # mode (0,C): 0.95 x 1.1 = 1.045
+    with pytest.raises(ModelError, match=r"damping x 1.1 gives mode \(0,C\) a damping ratio of 1.04, above 1"):
+        scale_modes(near, p, 1.1)
+
+
+def test_cli_damping_with_the_shipped_model(tmp_path, capsys):
+    """``workbench sensitivity`` with the default factors crashed at damping x 1.1 on the shipped model."""
+    out = tmp_path / "s"
+    assert main(["sensitivity", "--parameters", "damping", "--creepage", "0.5:0.8:0.1", "--out", str(out)]) == 0
+    summary = pd.read_csv(out / "summary.csv")
+    assert sorted(summary.factor) == [0.8, 0.9, 1.0, 1.1, 1.25]

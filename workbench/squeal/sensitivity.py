@@ -23,7 +23,8 @@ Parameters (:data:`PARAMETERS`; the default set):
 * ``modal_mass(2,C)``, ``modal_mass(0,C)``: the modal mass of one mode (Y_ij of the mode ~ 1/m);
 * ``psi1(2,C)``: the circumferential contact-point amplitude of (2,C) (its Y11 ~ psi1^2, Y31 ~ psi1 psi3);
 * ``psi3(2,C)``: the radial amplitude of (2,C) (its Y33 ~ psi3^2, Y31 ~ psi1 psi3);
-* ``damping``: the damping ratios of all wheel modes (scaled together);
+* ``damping``: the damping ratios of all underdamped wheel modes (scaled together; a mode critically damped
+  by the paper's rule, (1,R) of Sec. 4.2, stays at 1);
 * ``speed``: the rolling speed V (the creep law's g = F3/V dmu1/dlambda and the wave split n Omega).
 
 Any ``modal_mass(LABEL)``, ``psi1(LABEL)``, ``psi2(LABEL)``, ``psi3(LABEL)``, ``damping_ratio(LABEL)`` or
@@ -146,16 +147,23 @@ def modal_value(modes: xr.Dataset, parameter: Parameter) -> tuple[float, str]:
     Returns
     -------
     tuple
-        (value, unit): SI value and its unit; ``damping`` gives the mean damping ratio of all modes.  Raises
+        (value, unit): SI value and its unit; ``damping`` gives the mean damping ratio of the underdamped modes.  Raises
         :class:`MissingMode` when the mode is not in the model.
     """
     if parameter.quantity == "damping":
-        return float(np.mean(modes["damping_ratio"].values)), "1 (mean of all modes)"
+        zeta = np.asarray(modes["damping_ratio"].values, dtype=float)
+        return float(np.mean(zeta[_underdamped(zeta)])), "1 (mean of the underdamped modes)"
     var, direction, unit = _MODE_VARS[parameter.quantity]
     k = _mode_index(modes, parameter.mode)
     values = modes[var].values
     value = values[k, list(modes["direction"].values).index(direction)] if direction else values[k]
     return float(value), unit
+
+
+def _underdamped(zeta: np.ndarray) -> np.ndarray:
+    """The modes that ``damping`` scales: damping ratio below 1.  A mode at critical damping (zeta = 1) is one the
+    paper's Sec. 4.2 rule switches off ((1,R)); scaling would make it overdamped, so it stays at 1."""
+    return zeta < 1.0
 
 
 def scale_modes(modes: xr.Dataset, parameter: Parameter, factor: float) -> xr.Dataset:
@@ -166,7 +174,8 @@ def scale_modes(modes: xr.Dataset, parameter: Parameter, factor: float) -> xr.Da
     modes : xarray.Dataset
         The wheel modal model (unchanged).
     parameter : Parameter
-        A modal parameter (:attr:`Parameter.modal`); ``damping`` scales every damping ratio.
+        A modal parameter (:attr:`Parameter.modal`); ``damping`` scales every damping ratio below 1
+        (critically damped modes stay at 1).
     factor : float
         The factor [1].
 
@@ -178,11 +187,17 @@ def scale_modes(modes: xr.Dataset, parameter: Parameter, factor: float) -> xr.Da
     factor = float(factor)
     modes = modes.copy(deep=True)
     if parameter.quantity == "damping":
-        zeta = modes["damping_ratio"]
-        modes["damping_ratio"] = zeta.copy(data=zeta.values * factor)
-        if np.any(modes["damping_ratio"].values > 1.0):
-            raise ModelError("factors", f"damping x {factor:g} gives a damping ratio above 1")
-        modes.attrs["sensitivity"] = f"damping ratios of all modes x {factor:g}"
+        zeta = np.asarray(modes["damping_ratio"].values, dtype=float)
+        scaled = _underdamped(zeta)
+        new = np.where(scaled, zeta * factor, zeta)
+        if np.any(new[scaled] > 1.0):
+            worst = np.flatnonzero(scaled & (new > 1.0))[0]
+            raise ModelError("factors", f"damping x {factor:g} gives mode {modes['mode'].values[worst]} a damping "
+                                        f"ratio of {new[worst]:.3g}, above 1 (critical damping)")
+        modes["damping_ratio"] = modes["damping_ratio"].copy(data=new)
+        kept = [str(m) for m in modes["mode"].values[~scaled]]
+        modes.attrs["sensitivity"] = f"damping ratios of the underdamped modes x {factor:g}" + (
+            f" ({', '.join(kept)} critically damped by rule, kept at 1)" if kept else "")
         return modes
     var, direction, _ = _MODE_VARS[parameter.quantity]
     k = _mode_index(modes, parameter.mode)
