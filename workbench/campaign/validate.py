@@ -68,6 +68,7 @@ __all__ = ["validate", "ValidationResult", "ValidationWarning", "select_step", "
 DEFAULT_EVENTS = datasets.path("synthetic/campaign_events.csv")   # shipped data, hash-checked
 DEFAULT_WHEEL_LOADS = datasets.path("synthetic/wheel_loads.csv")
 DEFAULT_MODAL_TEST = datasets.path("paper/modal_test_type_A.csv")
+MODELLED_WHEEL_TYPE = "A"    # the wheel of the modal test (Table 2) and of the FE modal model (sweep, shifted)
 OTHER = "other"
 SQUEAL_LOAD_RANGE = (float(paper.get("field.squeal_wheel_load_min")),   # N, Sec. 4.4
                      float(paper.get("field.squeal_wheel_load_max")))
@@ -186,7 +187,8 @@ def select_step(events=None, *, wheel_type: str = "A", modal_model: str = "sweep
     Raises
     ------
     ModelError
-        No events of the wheel type; no event can be modelled; bad events with ``on_bad="error"``.
+        No events of the wheel type; a wheel type other than :data:`MODELLED_WHEEL_TYPE` (no modal data of its
+        own); no event can be modelled; bad events with ``on_bad="error"``.
     """
     if on_bad not in ("warn", "error"):
         raise ModelError("on_bad", f"'warn' or 'error', got {on_bad!r}")
@@ -199,6 +201,11 @@ def select_step(events=None, *, wheel_type: str = "A", modal_model: str = "sweep
     if not (types == str(wheel_type)).any():
         raise ModelError("wheel_type", f"no events of wheel type {wheel_type!r} in {source} (types present: "
                                        f"{sorted(set(types))})")
+    if str(wheel_type) != MODELLED_WHEEL_TYPE:
+        raise ModelError("wheel_type", f"wheel type {wheel_type!r} has no modal data: the modal test (Table 2) and "
+                                       f"the FE modal model of the per-event runs (sweep or shifted) are of wheel "
+                                       f"type {MODELLED_WHEEL_TYPE} only; modelling type {wheel_type!r} with them "
+                                       "would score another wheel's modes")
     ev = ev_all.isel(event=np.flatnonzero(types == str(wheel_type)))
     ids = ev["event"].values.astype(str)
     modelled, problems = _bad_events(ids, np.asarray(ev["diameter"].values, dtype=float),

@@ -23,7 +23,10 @@ def register(sub) -> None:
                                         "scores, hypotheses, figures and summary.md in --out")
     p.add_argument("--events", type=Path, default=None,
                    help="events file (default: the shipped SYNTHETIC campaign data/synthetic/campaign_events.csv)")
-    p.add_argument("--wheel-type", default="A", help="wheel type to model (default A)")
+    p.add_argument("--wheel-type", default="A", help="wheel type to model (default A; the modal test and the FE modal "
+                                                     "model are of type A, another type is refused)")
+    p.add_argument("--modal-test", type=Path, default=None,
+                   help="modal test of the wheel at 916 mm (Table 2 layout; default data/paper/modal_test_type_A.csv)")
     p.add_argument("--out", type=Path, default=Path("out/validate"), help="report directory (default out/validate)")
     p.add_argument("--modal-model", choices=("sweep", "shifted"), default="sweep",
                    help="wheel modal model at the event diameter: FE diameter sweep (default) or the 916 mm model "
@@ -49,6 +52,7 @@ def run(args) -> int:
     from ..campaign.summary import headline_text
     from ..campaign.validate import validate
     res = validate(args.events, wheel_type=args.wheel_type, out=args.out, modal_model=args.modal_model,
+                   modal_test=args.modal_test,
                    scheduler=args.scheduler, n_creepage=args.n_creepage, wheel_loads=args.wheel_loads,
                    load_method=args.load_method, n_boot=args.n_boot, n_permutations=args.n_permutations,
                    on_bad="error" if args.strict else "warn", progress=not args.no_progress)
