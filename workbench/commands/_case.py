@@ -1,4 +1,8 @@
-"""Arguments shared by the model commands: the case (paper_case overrides)."""
+"""Arguments shared by the model commands: the case (paper_case overrides).
+
+``--diameter`` sets the rolling radius and, unless ``--wheel-modes`` gives a modal model, the modal model of the
+worn wheel at that diameter (``workbench.wheel_model.wheel_modes_at``, the FE wear sweep with the measured levels):
+a chart at 880 mm is the worn wheel's, not the 916 mm modes turning at another speed."""
 from __future__ import annotations
 
 import argparse
@@ -10,7 +14,9 @@ def case_arguments(p: argparse.ArgumentParser) -> None:
                                                    "default: the shipped FE-derived model")
     p.add_argument("--kh", type=float, help="Hertzian contact stiffness [N/m] (default 8e8, Sec. 5.2)")
     p.add_argument("--speed", type=float, help="speed [km/h] (default 60)")
-    p.add_argument("--diameter", type=float, help="wheel diameter [mm] (default 916)")
+    p.add_argument("--diameter", type=float, help="wheel diameter [mm] (default 916): the rolling radius and, "
+                                                   "without --wheel-modes, the modal model at that diameter (FE "
+                                                   "wear sweep, 870-916 mm)")
     p.add_argument("--stationary", action="store_true", help="non-rotating wheel (Omega = 0)")
 
 
@@ -26,6 +32,9 @@ def case_from(args):
         over["speed"] = args.speed / 3.6
     if args.diameter is not None:
         over["diameter"] = args.diameter * 1e-3
+        if args.wheel_modes is None:         # the worn wheel's modes, not the 916 mm model's
+            from ..wheel_model import wheel_modes_at
+            over["wheel_modes"] = wheel_modes_at(args.diameter * 1e-3, frequencies="measured")
     if args.stationary:
         over["stationary"] = True
     return paper_case(**over)

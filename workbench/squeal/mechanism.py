@@ -152,8 +152,12 @@ def unstable_frequency(mobility: MobilityOperator, creep: CreepLaw, creepage=Non
         mine = (am == mode) & (aw == ("standing" if still else wave)) & (hr.real > 0)
         roots, hr = roots[mine], hr[mine]
     if roots.size == 0:
-        raise ModelError("frequency", f"no Nyquist crossing with Re H > 0 attributed to {mode} {wave} in "
-                                      f"{lo:.1f}-{fw + span[1]:.1f} Hz at creepage {creepage:.4%}; give frequency=")
+        hint = (" (positive creepage destabilises the backward wave, negative creepage the forward one, Sec. 5.2: "
+                "try a negative creepage)") if (wave == "forward") == (creepage > 0) and not still else ""
+        raise ModelError("frequency", f"the {mode} {wave} wave is not unstable at creepage {100 * creepage:.4f} %: "
+                                      f"no Nyquist crossing with Re H > 0 attributed to it in {lo:.1f}-"
+                                      f"{fw + span[1]:.1f} Hz{hint}; or give the frequency to analyse (--frequency "
+                                      "HZ on the command line, frequency= in Python)")
     unstable = hr.real > 1
     if np.any(unstable):
         cand = np.nonzero(unstable)[0]
