@@ -130,11 +130,16 @@ def test_cli(tmp_path, capsys, pick_events):
                        "frequency [Hz]": ev["frequency"].values})
     path.write_text("# SYNTHETIC subset of the shipped campaign\n" + df.to_csv(index=False))
     out = tmp_path / "out"
-    with pytest.warns(ValidationWarning, match="in-sample"):
+    import warnings
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         rc = main(["validate", "--events", str(path), "--out", str(out), "--modal-model", "shifted", "--n-creepage",
                    "3", "--n-boot", "50", "--n-permutations", "49", "--no-progress", "--scheduler", "sync"])
     assert rc == 0
-    printed = capsys.readouterr().out
+    assert not [w for w in caught if issubclass(w.category, ValidationWarning)]   # printed once, in the headline
+    captured = capsys.readouterr()
+    printed = captured.out
+    assert (printed + captured.err).count("in-sample") == 1
     assert "accuracy" in printed and "kappa" in printed and "log-loss" in printed and "warning: " in printed
     assert (out / "summary.md").read_text().startswith("**SYNTHETIC")
     assert main(["validate", "--events", str(path), "--wheel-type", "Q", "--out", str(out), "--no-progress"]) == 2

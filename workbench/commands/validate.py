@@ -49,13 +49,17 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import warnings
+
     from ..campaign.summary import headline_text
-    from ..campaign.validate import validate
-    res = validate(args.events, wheel_type=args.wheel_type, out=args.out, modal_model=args.modal_model,
-                   modal_test=args.modal_test,
-                   scheduler=args.scheduler, n_creepage=args.n_creepage, wheel_loads=args.wheel_loads,
-                   load_method=args.load_method, n_boot=args.n_boot, n_permutations=args.n_permutations,
-                   on_bad="error" if args.strict else "warn", progress=not args.no_progress)
+    from ..campaign.validate import ValidationWarning, validate
+    with warnings.catch_warnings():     # each warning is printed once: in the headline below (and in summary.md)
+        warnings.simplefilter("ignore", ValidationWarning)
+        res = validate(args.events, wheel_type=args.wheel_type, out=args.out, modal_model=args.modal_model,
+                       modal_test=args.modal_test, scheduler=args.scheduler, n_creepage=args.n_creepage,
+                       wheel_loads=args.wheel_loads, load_method=args.load_method, n_boot=args.n_boot,
+                       n_permutations=args.n_permutations, on_bad="error" if args.strict else "warn",
+                       progress=not args.no_progress)
     print(headline_text(res))
     print(f"wrote {len(res.files)} files to {args.out} (summary: {args.out / 'summary.md'})")
     return 0
