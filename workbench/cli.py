@@ -99,7 +99,9 @@ def _data_show(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
     parser = argparse.ArgumentParser(prog="workbench", description="Railway wheel squeal workbench")
+    parser.add_argument("--version", action="version", version=f"%(prog)s (squeal-workbench) {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     data = sub.add_parser("data", help="shipped data: list the registry, show a dataset")
     dsub = data.add_subparsers(dest="data_command", required=True)
@@ -109,7 +111,9 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--directions", help="UFF direction map, e.g. '3:3,1:1' (UFF code:contact direction)")
     show.set_defaults(func=_data_show)
     from .commands import register_all
+    from .commands._examples import attach_examples
     register_all(sub)
+    attach_examples(parser)
     return parser
 
 

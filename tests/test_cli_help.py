@@ -1,0 +1,44 @@
+"""``workbench --version`` and the examples at the end of every ``--help``: each example parses with the real
+parser (so an option renamed later breaks this test, not a user's copy-paste)."""
+from __future__ import annotations
+
+import argparse
+import shlex
+
+import pytest
+
+import workbench
+from workbench.cli import build_parser, main
+from workbench.commands._examples import EXAMPLES
+
+
+def _parsers(parser, prefix=""):
+    yield prefix, parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield from _parsers(sub, f"{prefix} {name}".strip())
+
+
+def test_version(capsys):
+    from importlib import metadata
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    out = capsys.readouterr().out
+    assert workbench.__version__ in out and metadata.version("squeal-workbench") == workbench.__version__
+
+
+def test_every_help_has_examples():
+    parsers = dict(_parsers(build_parser()))
+    assert {"", "data", "data show", "validate", "stability", "report"} <= set(parsers)
+    for name, p in parsers.items():
+        assert p.epilog and "examples:" in p.epilog, f"'workbench {name} --help' has no examples"
+        assert f"workbench {name}".strip() in p.format_help()
+
+
+@pytest.mark.parametrize("line", sorted({cmd for entries in EXAMPLES.values() for cmd, _ in entries
+                                         if not cmd.startswith("CMD")}))
+def test_example_parses(line):
+    args = build_parser().parse_args(shlex.split(line))
+    assert callable(args.func)
