@@ -82,7 +82,8 @@ def _data_show(args) -> int:
     if target.suffix == ".toml":
         print(target.read_text(encoding="utf-8"))
         return 0
-    ds = load_any(target, **kwargs)
+    ds = load_any(target, kind=args.kind, sep=args.sep, decimal=args.decimal, **kwargs)
+    print(f"{target}: {ds.attrs.get('kind', '?')} file" + ("" if args.kind else " (kind from its columns)"))
     print(ds)
     numeric = [v for v in ds.data_vars if ds[v].dtype.kind in "fi" and ds[v].ndim == 1]
     if numeric:
@@ -109,6 +110,10 @@ def build_parser() -> argparse.ArgumentParser:
     show = dsub.add_parser("show", help="load a registered file or a path and print a summary")
     show.add_argument("target", help="registry name (see 'workbench data list') or a file path")
     show.add_argument("--directions", help="UFF direction map, e.g. '3:3,1:1' (UFF code:contact direction)")
+    from .commands._table_format import KINDS, table_format_arguments
+    show.add_argument("--kind", choices=KINDS, help="what the file is (default: from its columns; "
+                                                                 "a header that fits no kind or several is refused)")
+    table_format_arguments(show)
     show.set_defaults(func=_data_show)
     from .commands import register_all
     from .commands._examples import attach_examples

@@ -25,6 +25,8 @@ def register(sub) -> None:
                    help="events file (default: the shipped SYNTHETIC campaign data/synthetic/campaign_events.csv)")
     p.add_argument("--wheel-type", default="A", help="wheel type to model (default A; the modal test and the FE modal "
                                                      "model are of type A, another type is refused)")
+    from ._table_format import table_format_arguments
+    table_format_arguments(p)       # --sep, --decimal of --events and --wheel-loads
     p.add_argument("--modal-test", type=Path, default=None,
                    help="modal test of the wheel at 916 mm (Table 2 layout; default data/paper/modal_test_type_A.csv)")
     p.add_argument("--out", type=Path, default=Path("out/validate"), help="report directory (default out/validate)")
@@ -53,11 +55,16 @@ def run(args) -> int:
 
     from ..campaign.summary import headline_text
     from ..campaign.validate import ValidationWarning, validate
+    events, loads = args.events, args.wheel_loads
+    if (args.sep, args.decimal) != (",", "."):      # a CSV of one's own in another dialect: read it here
+        from ..io import load_events, load_wheel_loads
+        events = None if events is None else load_events(events, sep=args.sep, decimal=args.decimal)
+        loads = None if loads is None else load_wheel_loads(loads, sep=args.sep, decimal=args.decimal)
     with warnings.catch_warnings():     # each warning is printed once: in the headline below (and in summary.md)
         warnings.simplefilter("ignore", ValidationWarning)
-        res = validate(args.events, wheel_type=args.wheel_type, out=args.out, modal_model=args.modal_model,
+        res = validate(events, wheel_type=args.wheel_type, out=args.out, modal_model=args.modal_model,
                        modal_test=args.modal_test, scheduler=args.scheduler, n_creepage=args.n_creepage,
-                       wheel_loads=args.wheel_loads, load_method=args.load_method, n_boot=args.n_boot,
+                       wheel_loads=loads, load_method=args.load_method, n_boot=args.n_boot,
                        n_permutations=args.n_permutations, on_bad="error" if args.strict else "warn",
                        progress=not args.no_progress)
     print(headline_text(res))

@@ -26,7 +26,8 @@ from ..errors import DataError, Problem
 from ._times import TIMEZONE_NONE, TIMEZONE_UTC, parse_times
 
 __all__ = ["Column", "RawTable", "LoadResult", "read_raw", "parse_table", "rejected_table", "file_attrs", "finish",
-           "check_errors_mode", "sha256", "ERRORS_MODES", "REJECTED_COLUMNS"]
+           "check_errors_mode", "check_dialect", "sha256", "ERRORS_MODES", "REJECTED_COLUMNS", "SEPARATORS",
+           "DECIMALS"]
 
 ERRORS_MODES = ("raise", "collect")
 #: the columns of :attr:`LoadResult.rejected` (those of :class:`~workbench.errors.Problem`)
@@ -146,11 +147,43 @@ _PARQUET = (".parquet", ".pq")
 _LINE_BREAK = re.compile(r"\r\n|\r|\n")
 
 
-def _cells(line: str) -> list[str]:
+#: the column separators and decimal marks a CSV may be read with (``sep=``, ``decimal=``; ``--sep``, ``--decimal``)
+SEPARATORS = {",": "comma", ";": "semicolon", "\t": "tab", "|": "vertical bar"}
+DECIMALS = {".": "point", ",": "comma"}
+#: a number written with a decimal comma (``4240,4``, ``-0,5``, ``1,2e3``) and one with a decimal point
+_COMMA_NUMBER = re.compile(r"^[+-]?(?:[0-9]+,[0-9]*|,[0-9]+)(?:[eE][+-]?[0-9]+)?$")
+_POINT_NUMBER = re.compile(r"^[+-]?(?:[0-9]+\.[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?$")
+
+
+def check_dialect(sep: str, decimal: str, file: str = "(arguments)") -> None:
+    """Refuse a separator or decimal mark the CSV reader does not take, or the two being the same character.
+
+    Parameters
+    ----------
+    sep : str
+        Column separator, one of :data:`SEPARATORS`.
+    decimal : str
+        Decimal mark, one of :data:`DECIMALS`.
+    file : str
+        Named in the error.
+    """
+    problems = []
+    if sep not in SEPARATORS:
+        problems.append(Problem(file, None, None, sep, f"column separator must be one of {sorted(SEPARATORS)}"))
+    if decimal not in DECIMALS:
+        problems.append(Problem(file, None, None, decimal, f"decimal mark must be one of {sorted(DECIMALS)}"))
+    if not problems and sep == decimal:
+        problems.append(Problem(file, None, None, sep, "the column separator and the decimal mark must differ "
+                                                       "(a decimal comma needs sep=';')"))
+    if problems:
+        raise DataError(problems)
+
+
+def _cells(line: str, sep: str = ",") -> list[str]:
     """The cells of one CSV line (``csv.Error`` for a broken quote); the fast path for lines without quotes."""
     if '"' not in line:
-        return [c.strip() for c in line.split(",")]
-    return [c.strip() for c in next(csv.reader([line], skipinitialspace=True, strict=True))]
+        return [c.strip() for c in line.split(sep)]
+    return [c.strip() for c in next(csv.reader([line], delimiter=sep, skipinitialspace=True, strict=True))]
 
 
 def _check_file(path: Path) -> None:
@@ -218,13 +251,19 @@ def _frame_table(path: Path) -> RawTable:
     return RawTable(name, headers[:width], rows, [k + 1 for k in filled[1:]], filled[0] + 1)
 
 
-def read_raw(path) -> RawTable:
+def read_raw(path, sep: str = ",", decimal: str = ".") -> RawTable:
     """Read a CSV (``#`` comment lines allowed before the header), Parquet or spreadsheet file as text cells.
 
     Parameters
     ----------
     path : str or pathlib.Path
         The file.
+    sep : str
+        CSV column separator (:data:`SEPARATORS`).  A header that is one cell holding another separator (a
+        semicolon file read with ``sep=","``) is refused with the option to use: nothing is guessed.
+    decimal : str
+        CSV decimal mark (:data:`DECIMALS`).  With ``","`` a number cell ``4240,4`` is read as 4240.4 and a cell
+        written with a decimal point is a problem of its row (a file uses one mark).
 
     Returns
     -------
@@ -235,12 +274,13 @@ def read_raw(path) -> RawTable:
     """
     path = Path(path)
     name = str(path)
+    check_dialect(sep, decimal, name)
     _check_file(path)
     suffix = path.suffix.lower()
     if suffix in _PARQUET or suffix in _SHEETS:
         raw = _frame_table(path)
     else:
-        raw = _csv_table(path)
+        raw = _csv_table(path, sep, decimal)
     for k, cell in enumerate(raw.headers):
         if len(cell) > CELL_LIMIT:
             raise DataError([Problem(name, raw.header_row, None, f"{cell[:40]}...",
@@ -248,10 +288,10 @@ def read_raw(path) -> RawTable:
     return raw
 
 
-def _quoted_lines(lines: list[str]) -> list[list[str]] | None:
+def _quoted_lines(lines: list[str], sep: str = ",") -> list[list[str]] | None:
     """All lines parsed by one csv reader (fast), or None if a line is not a complete CSV record by itself (then
     the caller parses line by line to name the line)."""
-    reader = csv.reader(lines, skipinitialspace=True, strict=True)
+    reader = csv.reader(lines, delimiter=sep, skipinitialspace=True, strict=True)
     out: list[list[str]] = []
     try:
         for cells in reader:
@@ -269,7 +309,36 @@ def _csv_problem(name: str, lineno: int, line: str, exc: csv.Error) -> Problem:
     return Problem(name, lineno, None, line.strip()[:60], rule)
 
 
-def _csv_table(path: Path) -> RawTable:
+def _sniff_refusal(name: str, header_row: int, header: list[str], sep: str) -> None:
+    """A header of one cell that holds another separator: the file has another separator than ``sep``."""
+    if len(header) != 1:
+        return
+    others = [(c, what) for c, what in SEPARATORS.items() if c != sep and c in header[0]]
+    if others:
+        c, what = others[0]
+        hint = (" and decimal=',' (--decimal ,) if its numbers are written with a decimal comma (4240,4)"
+                if c == ";" else "")
+        raise DataError([Problem(name, header_row, None, header[0][:60],
+                                 f"the header is one cell containing the {what} {c!r}: the file looks "
+                                 f"{what}-separated but was read with sep={sep!r}; read it with sep={c!r} "
+                                 f"(--sep {c!r} on the command line){hint}")])
+
+
+def _decimal_commas(name: str, headers: list[str], rows: list[list[str]], numbers: list[int]) -> list[Problem]:
+    """Rewrite decimal-comma numbers to points in place; a point-decimal number is a problem of its row."""
+    problems = []
+    for k, cells in zip(numbers, rows):
+        for j, c in enumerate(cells):
+            if "," in c and _COMMA_NUMBER.match(c):
+                cells[j] = c.replace(",", ".")
+            elif "." in c and _POINT_NUMBER.match(c):
+                col = headers[j] if j < len(headers) else None
+                problems.append(Problem(name, k, col, c, "a decimal point in a file read with decimal=',': a "
+                                                         "file uses one decimal mark"))
+    return problems
+
+
+def _csv_table(path: Path, sep: str = ",", decimal: str = ".") -> RawTable:
     name = str(path)
     try:
         text = path.read_text(encoding="utf-8-sig")
@@ -289,23 +358,24 @@ def _csv_table(path: Path) -> RawTable:
                                      "put comments above the header or delete the row"))
         elif header is None:
             try:
-                header, header_row = _cells(line), lineno
+                header, header_row = _cells(line, sep), lineno
             except csv.Error as exc:
                 raise DataError([_csv_problem(name, lineno, line, exc)]) from None
+            _sniff_refusal(name, header_row, header, sep)
         else:
             data.append((lineno, line))
     if header is None:
         raise DataError([Problem(name, None, None, "", "file has no header row")])
     parsed: dict[int, list[str]] = {}
     quoted = [(k, line) for k, line in data if '"' in line]
-    batch = _quoted_lines([line for _, line in quoted]) if quoted else []
+    batch = _quoted_lines([line for _, line in quoted], sep) if quoted else []
     for (k, line), cells in zip(quoted, batch or []):
         parsed[k] = cells
     for k, line in data:
         if k in parsed:
             continue
         try:
-            parsed[k] = _cells(line)
+            parsed[k] = _cells(line, sep)
         except csv.Error as exc:
             inner.append(_csv_problem(name, k, line, exc))
     rows, numbers = [], []
@@ -320,6 +390,13 @@ def _csv_table(path: Path) -> RawTable:
             continue
         rows.append(cells)
         numbers.append(k)
+    if decimal == ",":
+        bad = _decimal_commas(name, header, rows, numbers)
+        if bad:
+            rows_bad = {p.row for p in bad}
+            keep = [j for j, k in enumerate(numbers) if k not in rows_bad]
+            rows, numbers = [rows[j] for j in keep], [numbers[j] for j in keep]
+            inner.extend(bad)
     inner.sort(key=lambda p: p.row)
     return RawTable(name, header, rows, numbers, header_row, comments, inner)
 
@@ -413,7 +490,9 @@ def _parse_column(col: Column, cells: tuple, meta: dict, rows: np.ndarray, probl
         number = texts.str.fullmatch(_NUMBER).to_numpy(dtype=bool) & present
         infinite = lower.str.fullmatch(_INFINITE).to_numpy(dtype=bool) & present
         for k in np.flatnonzero(present & ~number & ~infinite):
-            problem(k, cells[k], "not a number (a plain decimal number like 905.2 or 1.2e3 is expected)")
+            hint = ("; a decimal comma? read the file with decimal=',' (--decimal ,)"
+                    if _COMMA_NUMBER.match(cells[k]) else "")
+            problem(k, cells[k], f"not a number (a plain decimal number like 905.2 or 1.2e3 is expected){hint}")
         for k in np.flatnonzero(infinite):
             problem(k, cells[k], "number must be finite")
         x = np.full(n, np.nan)

@@ -48,9 +48,9 @@ WHEEL_LOAD_COLUMNS = [
 ]
 
 
-def _dataset(path, columns, dim, errors):
+def _dataset(path, columns, dim, errors, sep=",", decimal="."):
     path = Path(path)
-    raw = read_raw(path)
+    raw = read_raw(path, sep=sep, decimal=decimal)
     frame, meta, problems = parse_table(raw, columns, errors=errors)
     id_col = columns[0].name
     ids = frame[id_col].astype(str).to_numpy()
@@ -60,7 +60,7 @@ def _dataset(path, columns, dim, errors):
     return finish(ds, problems, errors)
 
 
-def load_events(path, errors: str = "raise"):
+def load_events(path, errors: str = "raise", *, sep: str = ",", decimal: str = "."):
     """Read a field campaign of squeal events (one row per event; columns in the module docstring).
 
     Parameters
@@ -71,6 +71,10 @@ def load_events(path, errors: str = "raise"):
     errors : {"raise", "collect"}
         ``"raise"``: one :class:`~workbench.errors.DataError` listing every problem of the file.  ``"collect"``:
         the valid rows and the rejected ones (a problem of the header, such as an unknown unit, still raises).
+    sep : str
+        CSV column separator: ``","`` (default), ``";"``, ``"\\t"`` or ``"|"``.
+    decimal : str
+        CSV decimal mark: ``"."`` (default) or ``","`` (with ``sep=";"``, as European spreadsheets export).
 
     Returns
     -------
@@ -80,10 +84,10 @@ def load_events(path, errors: str = "raise"):
         attrs ``source``, ``sha256``, ``comment`` and ``synthetic`` (1 if the header comments say SYNTHETIC).
         With ``errors="collect"`` a :class:`~workbench.io.LoadResult` ``(data, rejected)``.
     """
-    return _dataset(path, EVENT_COLUMNS, "event", errors)
+    return _dataset(path, EVENT_COLUMNS, "event", errors, sep, decimal)
 
 
-def load_wheel_loads(path, errors: str = "raise"):
+def load_wheel_loads(path, errors: str = "raise", *, sep: str = ",", decimal: str = "."):
     """Read a sample of measured wheel loads (columns ``wagon``, ``wheel_load [kN]``, optional ``position``).
 
     Parameters
@@ -92,6 +96,10 @@ def load_wheel_loads(path, errors: str = "raise"):
         CSV, Parquet or Excel file with units in the header.
     errors : {"raise", "collect"}
         As for :func:`load_events`.
+    sep : str
+        CSV column separator: ``","`` (default), ``";"``, ``"\\t"`` or ``"|"``.
+    decimal : str
+        CSV decimal mark: ``"."`` (default) or ``","`` (with ``sep=";"``, as European spreadsheets export).
 
     Returns
     -------
@@ -99,4 +107,4 @@ def load_wheel_loads(path, errors: str = "raise"):
         Over dim ``wagon``: ``wheel_load`` [N] (and ``position``); attrs as :func:`load_events`.  With
         ``errors="collect"`` a :class:`~workbench.io.LoadResult`.
     """
-    return _dataset(path, WHEEL_LOAD_COLUMNS, "wagon", errors)
+    return _dataset(path, WHEEL_LOAD_COLUMNS, "wagon", errors, sep, decimal)

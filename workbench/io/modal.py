@@ -87,7 +87,7 @@ def _label_coords(labels) -> dict:
                   {"long_name": "nodal circles (axial modes; -1 otherwise)"})}
 
 
-def load_modal_test(path, errors: str = "raise"):
+def load_modal_test(path, errors: str = "raise", *, sep: str = ",", decimal: str = "."):
     """Read a modal test like the paper's Table 2, or the normal modes of a UFF type 55 file.
 
     Parameters
@@ -98,6 +98,10 @@ def load_modal_test(path, errors: str = "raise"):
         ``.uff``/``.unv`` file is read by :func:`~workbench.io.read_uff_normal_modes` instead.
     errors : {"raise", "collect"}
         As for :func:`~workbench.io.load_events` (a UFF file has no rejected rows: it loads or raises).
+    sep : str
+        CSV column separator: ``","`` (default), ``";"``, ``"\\t"`` or ``"|"``.
+    decimal : str
+        CSV decimal mark: ``"."`` (default) or ``","`` (with ``sep=";"``, as European spreadsheets export).
 
     Returns
     -------
@@ -111,7 +115,7 @@ def load_modal_test(path, errors: str = "raise"):
         check_errors_mode(errors)
         from .receptance import read_uff_normal_modes
         return finish(read_uff_normal_modes(path), [], errors)
-    raw = read_raw(path)
+    raw = read_raw(path, sep=sep, decimal=decimal)
     frame, meta, problems = parse_table(raw, MODAL_TEST_COLUMNS, errors=errors, reserved=MODAL_TEST_RESERVED)
     labels = list(frame["mode"])
     ds = xr.Dataset(as_dataset_vars(frame, meta, "mode", skip=("mode",)), coords={"mode": ("mode", labels)})
