@@ -104,6 +104,21 @@ fig = plots.plot_direction_maps([maps["non-rotating"], maps["rotating"]], list(m
 fig.savefig(OUT / "fig21_directions.png", dpi=110)
 
 # %% [markdown]
+# ## The Nyquist plot of H, Figs. 9, 12, 13, 14 and 16 (`workbench figures`)
+#
+# The Nyquist plot of the loop gain around the (2,C) waves at three creepages (Sec. 4.1: unstable where the curve
+# crosses the real axis right of +1); Fig. 9: the receptances of the shipped (SYNTHETIC) UFF with the squeal modes
+# of Sec. 5.1; Fig. 12: the wheel's Y11 with the backward and forward (2,C) wave resonances; Fig. 13: the total Y33,
+# whose anti-resonances are the contact-coupled resonances; Fig. 16: Y33 at kH = 6e8 and 8e8 N/m; Fig. 14: every
+# instability of the Fig. 10 chart against the creep-curve gradient.
+
+# %%
+from workbench.commands.figures import paper_figures  # noqa: E402
+
+for name, fig in paper_figures(case).items():
+    fig.savefig(OUT / name, dpi=110)
+
+# %% [markdown]
 # ## The paper's claims against the workbench
 
 # %%

@@ -21,6 +21,8 @@ EXAMPLES: dict[str, list[tuple[str, str]]] = {
                   ("data show my_events.csv", "check a campaign file of your own before validating it"),
                   ("data show synthetic/receptance_type_A_916mm.uff --directions 3:3,1:1",
                    "a UFF 58 file with its direction map")],
+    "figures": [("figures --out out/figures", "Nyquist plot of H, Figs. 9, 12, 13, 14, 16 of the paper's case"),
+                ("figures --kh 6e8 --out out/figures-6e8", "the same at kH = 6e8 N/m")],
     "compare": [("compare --out out/compare", "the paper's claims against the shipped modal model"),
                 ("compare --with-paper-fe --out out/compare", "with the columns of the paper's FE frequencies")],
     "directions": [("directions --out out/directions", "Fig. 21, 1 deg x 71 friction levels"),
