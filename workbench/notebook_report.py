@@ -18,6 +18,7 @@ import base64
 import html
 import json
 import re
+import subprocess
 import sys
 import time
 import tomllib
@@ -233,7 +234,9 @@ def execute_notebook(spec: NotebookSpec, workdir, *, parameters: Mapping | None 
     client = nbclient.NotebookClient(nb, timeout=timeout, kernel_name=kernel_name,
                                      resources={"metadata": {"path": str(workdir)}})
     try:
-        client.execute()
+        # the kernel process's own log (e.g. ipykernel's notice about its local TCP sockets) is not the report's:
+        # what the notebook prints or raises reaches the outputs through the kernel protocol
+        client.execute(stderr=subprocess.DEVNULL)
     except (CellExecutionError, CellTimeoutError) as exc:
         text = str(exc).strip().splitlines()
         raise NotebookExecutionError(spec.path.name, "\n".join(text[-12:])) from None
@@ -363,6 +366,7 @@ pre{background:#f7f7f7;padding:.5em;overflow-x:auto;font-size:.85em}
 pre.error{background:#fde8e8}
 details.code{margin:.3em 0;font-size:.9em} details.code summary{color:#666;cursor:pointer}
 img{max-width:100%;height:auto;display:block;margin:.5em 0}
+div.output{overflow-x:auto}
 table{border-collapse:collapse;font-size:.85em;margin:.5em 0}
 th,td{border:1px solid #ccc;padding:.2em .5em;text-align:right} caption{font-weight:bold;text-align:left}
 table.inputs td{text-align:left;font-family:monospace}
