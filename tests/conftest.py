@@ -4,7 +4,8 @@ Data directories: ``test_data`` (``tests/data``), ``bad_files`` (``tests/data/ba
 each), ``uff_samples`` (``tests/data/uff-samples``: real UFF files of the pyuff project, with their licence).
 Models: ``synth_modes`` (the SYNTHETIC wheel modal model of ``tests/modal_models.py``; copy it before changing
 it), ``make_modes`` (its factory), ``synth_case`` (``paper_case`` with ``synth_modes``), ``paper_speed`` [m/s]
-and ``paper_radius`` [m] (the paper's operating point, from ``workbench.paper``).
+and ``paper_radius`` [m] (the paper's operating point, from ``workbench.paper``). Reports: ``quick_report`` (one
+``workbench report --quick`` per session, for tests/test_notebooks.py and tests/report/).
 """
 from pathlib import Path
 
@@ -63,3 +64,17 @@ def synth_case(synth_modes):
     """The paper's case (``workbench.paper_case``) with the SYNTHETIC wheel modal model."""
     from workbench.case import paper_case
     return paper_case(wheel_modes=synth_modes)
+
+
+@pytest.fixture(scope="session")
+def quick_report(tmp_path_factory):
+    """The directory of one ``workbench report --quick`` per session (shared by tests/test_notebooks.py and
+    tests/report/) (the notebooks of notebooks/report.toml, quick parameters)."""
+    pytest.importorskip("jupytext")
+    pytest.importorskip("nbclient")
+    pytest.importorskip("ipykernel")
+    pytest.importorskip("markdown_it")
+    from workbench.cli import main
+    out = tmp_path_factory.mktemp("report") / "report"
+    assert main(["report", "--quick", "--out", str(out)]) == 0
+    return out
