@@ -212,12 +212,18 @@ class WheelReport:
 
 
 def build_report(max_nfev: int = 8, update: bool = True, sweep: xr.Dataset | None = None,
-                 modal_test=None, parameters: Sequence[str] = DEFAULT_PARAMETERS) -> WheelReport:
-    """FE vs measured, updating (if ``update``), df/dD from the (cached) diameter sweep."""
+                 modal_test=None, parameters: Sequence[str] = DEFAULT_PARAMETERS, progress=None) -> WheelReport:
+    """FE vs measured, updating (if ``update``), df/dD from the (cached) diameter sweep; ``progress(text)`` is called
+    before each stage."""
+    say = progress or (lambda text: None)
+    say("FE modal model of the 916 mm wheel")
     fe, sol = wheel_modal_model(return_solution=True)
     table = fe_vs_measured(fe, modal_test)
+    say("FE diameter sweep 916 -> 870 mm (cached after the first run)")
     sweep = cached_sweep() if sweep is None else sweep
     dfdD = dfdD_table(sweep, modal_test=resolve_modal_test(modal_test))
+    if update:
+        say(f"model updating of {', '.join(parameters)} (up to {max_nfev} iterations of ~6 FE solves each)")
     upd = updating_report(max_nfev=max_nfev, parameters=parameters, modal_test=modal_test) if update else None
     return WheelReport(fe_vs_measured=table, stats=error_stats(table),
                        paper_stats=error_stats(table, "paper_error_pct"),

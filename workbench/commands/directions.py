@@ -1,6 +1,7 @@
 """``workbench directions``: the direction x friction stability map of Sec. 7 (Fig. 21), non-rotating and rotating."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ._case import case_arguments, case_from
@@ -30,6 +31,8 @@ def run(args) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     maps, tables = {}, []
     for name, stationary in (("non-rotating", True), ("rotating", False)):
+        print(f"... direction map of the {name} wheel: {phi.size} directions x {mu.size} friction levels",
+              file=sys.stderr, flush=True)
         m = case.direction_map(phi, mu, stationary=stationary, f_max=args.fmax)
         maps[name] = m
         write_dataset(m, args.out / f"direction_map_{name}.nc")

@@ -45,7 +45,7 @@ def _progress():
         def report(done, total):
             print(f"  creepages {done}/{total} ({100 * done / total:.0f} %)", file=sys.stderr)
         return report, None
-    bar = tqdm(total=None, unit="creepage", file=sys.stderr)
+    bar = tqdm(total=None, unit=" creepages", desc="stability chart", file=sys.stderr)
 
     def report(done, total):
         bar.total = total

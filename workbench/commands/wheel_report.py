@@ -29,7 +29,9 @@ def run(args) -> int:
     unknown = [x for x in params if x not in PARAMETER_BOUNDS]
     if unknown:
         raise ModelError("parameters", f"no bounds for {unknown}; updatable: {sorted(PARAMETER_BOUNDS)}")
-    rep = build_report(max_nfev=args.max_nfev, update=not args.no_update, parameters=params)
+    import sys
+    rep = build_report(max_nfev=args.max_nfev, update=not args.no_update, parameters=params,
+                       progress=lambda text: print(f"... {text}", file=sys.stderr, flush=True))
     cmd = f"{COMMAND} --out {args.out}"
     if not args.no_update:
         cmd += f" --max-nfev {args.max_nfev}" + (f" --parameters {','.join(params)}" if args.parameters else "")
