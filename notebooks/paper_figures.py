@@ -72,7 +72,10 @@ plots.plot_mobility(mob, "wheel").savefig(OUT / "fig06_wheel_mobility.png", dpi=
 creepage = np.round(np.arange(0.30, 1.5001, 0.005), 4) / 100
 for kh, name in ((8e8, "fig10"), (6e8, "fig15")):
     chart = case.replace(kh=kh).stability_chart(creepage)
-    fig = plots.plot_stability_chart(chart)
+    lo, hi = chart.attrs["squeal_band"]
+    in_band = [str(m) for m, f in zip(case.wheel_modes["mode"].values, case.wheel_modes["frequency"].values)
+               if lo <= f <= hi]
+    fig = plots.plot_stability_chart(chart, checked=in_band)
     fig.savefig(OUT / f"{name}_stability_kh{kh:.0e}.png", dpi=110)
     print(f"kH = {kh:.0e} N/m")
     print(dominance_regions(chart).to_string(index=False))

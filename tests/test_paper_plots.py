@@ -44,3 +44,22 @@ def test_figures_command(tmp_path):
         head = (out / name).read_bytes()[:8]
         assert head == b"\x89PNG\r\n\x1a\n", name
     assert (out / "manifest.json").exists()
+
+
+def test_stability_chart_names_the_checked_stable_modes_and_labels_the_log_axis():
+    from workbench.plots import plot_stability_chart
+    lam = np.array([0.005, 0.006, 0.007])
+    chart = xr.Dataset({"mu1": ("creepage", [0.47, 0.48, 0.47]),
+                        "dominant_mode": ("creepage", ["stable", "(2,C)B", "(2,C)B"]),
+                        "crossing_creepage": ("instability", [0.006, 0.007, 0.007]),
+                        "loop_gain": ("instability", [1.5, 6.0, 1.1]),
+                        "frequency": ("instability", [4230.0, 4231.0, 5869.0]),
+                        "label": ("instability", ["(2,C)B", "(2,C)B", "(8,R)#2B"])},
+                       coords={"creepage": lam}, attrs={"optimum_creepage": 0.00614})
+    fig = plot_stability_chart(chart, checked=["(2,C)", "(6,R)", "(7,R)", "(8,R)#2", "(8,R)"])
+    note = fig.get_supxlabel()
+    assert "(6,R), (7,R), (8,R)" in note and "(2,C)," not in note and "(8,R)#2" not in note
+    fig.canvas.draw()
+    ticks = [t.get_text() for t in fig.axes[0].get_yticklabels() if t.get_text()]
+    assert {"2", "3", "5"} <= set(ticks)
+    assert fig.legends and not fig.axes[0].get_legend()         # the legend sits outside the axes

@@ -137,11 +137,15 @@ def plot_direction_maps(maps, titles=None):
 __all__ += ["plot_stability_chart"]
 
 
-def plot_stability_chart(chart: xr.Dataset, title: str | None = None):
+def plot_stability_chart(chart: xr.Dataset, title: str | None = None, checked=None):
     """Stability chart like the paper's Figs. 10/15: the loop gain (> 1) of every instability against creepage [%]
     on a log axis, one marker/colour per mode and wave; the adhesion curve mu1 on a second axis; the adhesion
-    optimum (``attrs['optimum_creepage']``) as a vertical dotted line."""
-    fig, ax = plt.subplots(figsize=(9, 5), constrained_layout=True)
+    optimum (``attrs['optimum_creepage']``) as a vertical dotted line; the dominant mode of each creepage as a
+    coloured band along the top; the legend outside the axes.  ``checked``: the mode labels of the modal model in
+    the squeal band; those without any instability in the sweep are named under the chart ("checked, stable"), so
+    that an absent mode does not look like a plotting fault."""
+    from matplotlib.ticker import FuncFormatter, LogLocator
+    fig, ax = plt.subplots(figsize=(10, 5.4), constrained_layout=True)
     lam = chart["creepage"].values * 100.0
     labels = chart["label"].values.astype(str) if chart.sizes.get("instability", 0) else np.array([], str)
     gain = chart["loop_gain"].values if labels.size else np.array([])
@@ -150,19 +154,30 @@ def plot_stability_chart(chart: xr.Dataset, title: str | None = None):
     markers = "osD^v<>pPX*h"
     uniq = sorted(set(labels), key=lambda s: float(np.median(freq[labels == s])))
     cmap = plt.get_cmap("tab10" if len(uniq) <= 10 else "tab20")
+    colour = {lab: cmap(k % cmap.N) for k, lab in enumerate(uniq)}
     for k, lab in enumerate(uniq):
         sel = labels == lab
-        ax.semilogy(x[sel], gain[sel], ls="none", marker=markers[k % len(markers)], ms=4, color=cmap(k % cmap.N),
+        ax.semilogy(x[sel], gain[sel], ls="none", marker=markers[k % len(markers)], ms=4, color=colour[lab],
                     label=f"{lab} ({np.median(freq[sel]):.0f} Hz)")
     ax.set_xlabel("longitudinal creepage [%]")
     ax.set_ylabel("loop gain (Re H at Im H = 0, > 1)")
     ax.set_xlim(lam.min(), lam.max())
     if gain.size:
         ax.set_ylim(1.0, 1.5 * float(gain.max()))
+    ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 3.0, 5.0)))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(plt.NullFormatter())
     ax.grid(True, which="both", alpha=0.3)
     if "optimum_creepage" in chart.attrs:
         ax.axvline(100.0 * float(chart.attrs["optimum_creepage"]), color="k", ls=":", lw=1.2,
                    label="adhesion optimum")
+    dominant = chart["dominant_mode"].values.astype(str) if "dominant_mode" in chart else np.array([], str)
+    if dominant.size == lam.size and lam.size > 1:
+        step = float(np.median(np.diff(np.sort(lam))))
+        for xk, dk in zip(lam, dominant):
+            if dk in colour:
+                ax.axvspan(xk - step / 2, xk + step / 2, ymin=0.965, ymax=1.0, color=colour[dk], lw=0)
+        ax.text(0.005, 0.955, "band: dominant mode", transform=ax.transAxes, fontsize=7, va="top", color="0.3")
     ax2 = ax.twinx()
     order = np.argsort(lam)
     ax2.plot(lam[order], chart["mu1"].values[order], color="0.3", lw=1.2, label="adhesion curve $\\mu_1$")
@@ -170,7 +185,16 @@ def plot_stability_chart(chart: xr.Dataset, title: str | None = None):
     ax2.set_ylim(0, max(0.05, 1.1 * float(np.nanmax(np.abs(chart["mu1"].values)))))
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="upper left", fontsize=8, ncol=2)
+    fig.legend(h1 + h2, l1 + l2, loc="outside right upper", fontsize=8)
+    if checked is not None:
+        from .labels import base_mode
+        seen = {base_mode(lab) for lab in uniq}
+        stable = [str(m) for m in checked if str(m) not in seen]
+        if stable:
+            import textwrap
+            note = textwrap.fill(f"checked, no instability in this sweep ({len(stable)} modes of the squeal band): "
+                                 + ", ".join(stable), 190)
+            fig.supxlabel(note, fontsize=7, color="0.25", x=0.01, ha="left")
     kh = chart.attrs.get("case_kh")
     ax.set_title(title or "stability chart" + (f", kH = {float(kh):.3g} N/m" if kh else "")
                  + f" ({chart.attrs.get('method', '')})")

@@ -67,7 +67,10 @@ def run(args) -> int:
     if bar is not None:
         bar.close()
     paths = write_chart(chart, args.out)
-    fig = plot_stability_chart(chart)
+    lo, hi = chart.attrs["squeal_band"]
+    f_modes = case.wheel_modes["frequency"].values
+    checked = [str(m) for m, f in zip(case.wheel_modes["mode"].values, f_modes) if lo <= f <= hi]
+    fig = plot_stability_chart(chart, checked=checked)
     fig.savefig(args.out / "stability_chart.png", dpi=130)
     print(f"{lam.size} creepages {100 * lam[0]:g}-{100 * lam[-1]:g} %, method {args.method}, "
           f"{chart.sizes['instability']} instabilities, {case.wheel_modes.sizes['mode']} wheel modes")
