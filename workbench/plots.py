@@ -86,15 +86,18 @@ def plot_terms(ds: xr.Dataset):
              ("H", "(e) Terms 1+2+3")]
     fig, axes = plt.subplots(2, 5, figsize=(17, 6), sharex=True, constrained_layout=True)
     f = ds["frequency"].values
-    marks = [*np.atleast_1d(ds["resonance_frequency"].values), *np.atleast_1d(ds["antiresonance_frequency"].values)]
+    resonances = np.atleast_1d(ds["resonance_frequency"].values)
+    antiresonances = np.atleast_1d(ds["antiresonance_frequency"].values)
     for col, (name, title) in enumerate(names):
         am, ap = axes[0, col], axes[1, col]
         am.semilogy(f, ds[f"{name}_magnitude"].values, lw=1.0)
-        am.axhline(1.0, color="r", lw=0.6)
+        am.axhline(1.0, color="r", lw=0.6, label="|term| = 1")
         ap.plot(f, np.rad2deg(ds[f"{name}_phase"].values), lw=1.0)
-        for x in marks:
-            am.axvline(x, color="k", ls=":", lw=0.6)
-            ap.axvline(x, color="k", ls=":", lw=0.6)
+        for xs, style, what in ((resonances, ":", "wave resonance (max |$Y_{w,11}$|)"),
+                                (antiresonances, "--", "$Y_{33}$ anti-resonance")):
+            for k, x in enumerate(xs):
+                am.axvline(x, color="k", ls=style, lw=0.6, label=what if k == 0 else None)
+                ap.axvline(x, color="k", ls=style, lw=0.6)
         am.set_title(title)
         ap.set_yticks([-180, -90, 0, 90, 180])
         ap.set_xlabel("frequency [Hz]")
@@ -105,6 +108,8 @@ def plot_terms(ds: xr.Dataset):
     axes[0, 0].set_xlim(f[0], f[-1])
     fig.suptitle(f"Terms of Eq. 11 at creepage {100 * ds.attrs['creepage']:.2f} % "
                  f"(gradient {ds.attrs.get('gradient', float('nan')):.2f})")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8)
     return fig
 
 

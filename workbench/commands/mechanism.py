@@ -17,8 +17,8 @@ def register(sub) -> None:
     p.add_argument("--mode", default="(2,C)", help="wheel mode of the instability searched (default (2,C))")
     p.add_argument("--wave", default="backward", choices=("backward", "forward", "standing"))
     p.add_argument("--window", type=float, nargs=2, metavar=("LO", "HI"),
-                   help="frequency window [Hz] of the term Bode plot (default: Fig. 11's if it holds the unstable "
-                        "frequency f0, else f0 -/+ 20)")
+                   help="frequency window [Hz] of the term Bode plot (default: Fig. 11's window moved with the "
+                        "model's (2,C) frequency, which holds both (2,C) waves, widened to f0 -/+ 10 if needed)")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.set_defaults(func=run)
 
@@ -28,13 +28,16 @@ def run(args) -> int:
 
     from ..io.netcdf import write_dataset
     from ..plots import plot_mechanism, plot_terms
+    from ..report import fig11_window
     from ..squeal.mechanism import FIG11_WINDOW
     case = case_from(args)
     lam = None if args.creepage is None else args.creepage / 100.0
     mech = case.mechanism(frequency=args.frequency, creepage=lam, mode=args.mode, wave=args.wave)
     f0 = mech.attrs["frequency_unstable"]
-    window = tuple(args.window) if args.window else (FIG11_WINDOW if FIG11_WINDOW[0] < f0 < FIG11_WINDOW[1]
-                                                     else (f0 - 20.0, f0 + 20.0))
+    # default: Fig. 11's window moved with the model's (2,C) frequency (both waves), widened to hold f0
+    f2c = float(case.wheel_modes["frequency"].sel(mode="(2,C)")) if "(2,C)" in case.wheel_modes["mode"] else None
+    lo, hi = fig11_window(f2c) if f2c is not None else FIG11_WINDOW
+    window = tuple(args.window) if args.window else (min(lo, f0 - 10.0), max(hi, f0 + 10.0))
     terms = case.term_bode(creepage=lam, window=window)
     args.out.mkdir(parents=True, exist_ok=True)
     write_dataset(mech, args.out / "mechanism.nc")
