@@ -120,6 +120,8 @@ from workbench.commands.figures import paper_figures  # noqa: E402
 
 for name, fig in paper_figures(case).items():
     fig.savefig(OUT / name, dpi=110)
+    if name == "fig02_adhesion.png":       # shown above already
+        plt.close(fig)
 
 # %% [markdown]
 # ## The paper's claims against the workbench

@@ -15,10 +15,44 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-__all__ = ["plot_nyquist", "plot_receptances", "plot_mobility_zoom", "plot_gradient_regions"]
+__all__ = ["plot_adhesion", "plot_nyquist", "plot_receptances", "plot_mobility_zoom", "plot_gradient_regions"]
 
 _PAIR_NAMES = {"Y11": "$Y_{11}$", "Y33": "$Y_{33}$", "Y31": "$Y_{31}$", "Y13": "$Y_{13}$",
                "H11": "$H_{11}$", "H33": "$H_{33}$", "H13": "$H_{13}$", "H31": "$H_{31}$"}
+
+
+def plot_adhesion(creepage, mu1, optimum, steepest, title: str | None = None):
+    """The adhesion curve of the creep law (Fig. 2) with its optimum and its steepest falling gradient.
+
+    Parameters
+    ----------
+    creepage : array_like
+        Creepages [1].
+    mu1 : array_like
+        Adhesion coefficient mu1 [1] at them.
+    optimum : tuple of float
+        (creepage [1], mu1 [1]) of the adhesion optimum.
+    steepest : tuple of float
+        (creepage [1], gradient d mu1 / d lambda [1]) of the steepest falling gradient.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        mu1 against creepage [%].
+    """
+    lam = 100.0 * np.asarray(creepage, dtype=float)
+    fig, ax = plt.subplots(figsize=(7, 3.8), constrained_layout=True)
+    ax.plot(lam, np.asarray(mu1, dtype=float), lw=1.3, label=r"$\mu_1$ (Polach, Kraft's falling friction)")
+    ax.axvline(100 * optimum[0], ls=":", c="k", label=f"optimum {100 * optimum[0]:.3f} %, mu1 {optimum[1]:.3f}")
+    ax.axvline(100 * steepest[0], ls="--", c="0.4",
+               label=f"steepest falling gradient {steepest[1]:.2f} at {100 * steepest[0]:.3f} %")
+    ax.set(xlabel="longitudinal creepage [%]", ylabel=r"adhesion coefficient $\mu_1$ [-]",
+           title=title or "adhesion curve (cf. Fig. 2)")
+    ax.legend(fontsize=8, loc="lower right")
+    ax.grid(alpha=0.3)
+    return fig
 
 
 def plot_nyquist(loop_gain: xr.Dataset, title: str | None = None):

@@ -18,19 +18,25 @@ __all__ = ["plot_mobility"]
 
 def plot_mobility(ds: xr.Dataset, component: str = "wheel", pairs=("Y33", "Y11", "Y31"), title: str | None = None):
     """|Y33|, |Y11|, |Y31| of one component on a log axis, like the paper's Fig. 6 (wheel, with rotation)."""
-    fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(10.5, 4.5), constrained_layout=True)
     f = ds["frequency"].values
     labels = {"Y33": "vertical point $|Y_{33}|$", "Y11": "longitudinal point $|Y_{11}|$",
               "Y31": "vertical/longitudinal cross $|Y_{31}|$", "Y22": "lateral point $|Y_{22}|$",
               "Y32": "vertical/lateral cross $|Y_{32}|$"}
+    drawn = []
     for name in pairs:
         y = ds[name].sel(component=component).values if "component" in ds[name].dims else ds[name].values
         ax.semilogy(f, np.abs(y), lw=0.8, label=labels.get(name, name))
+        drawn.append(np.abs(y))
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("mobility magnitude [m/(N s)]")
     ax.set_xlim(f[0], f[-1])
+    values = np.concatenate(drawn) if drawn else np.array([])
+    values = values[np.isfinite(values) & (values > 0)]
+    if values.size:      # the axis spans the data (the deepest 0.5 % of dips, e.g. Y31 -> 0 as f -> 0, may clip)
+        ax.set_ylim(0.5 * np.quantile(values, 0.005), 2.0 * values.max())
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="lower right")
+    fig.legend(loc="outside right upper", fontsize=8)
     speed = ds.attrs.get("speed", float("nan"))
     ax.set_title(title or f"{component} contact-point mobilities"
                  + (f", {speed * 3.6:.0f} km/h" if np.isfinite(speed) else ", non-rotating"))

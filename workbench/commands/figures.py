@@ -1,4 +1,5 @@
-"""``workbench figures``: the paper's figures that the other commands do not draw: the Nyquist plot of H, Fig. 9
+"""``workbench figures``: the paper's figures that the other commands do not draw: Fig. 2 (adhesion curve), the
+Nyquist plot of H, Fig. 9
 (receptances of the shipped UFF with the squeal frequencies), Figs. 12, 13 and 16 (mobility zooms on the (2,C)
 waves, Y33 at kH = 6e8 and 8e8 N/m) and Fig. 14 (the instabilities against the creep-curve gradient)."""
 from __future__ import annotations
@@ -8,13 +9,13 @@ from pathlib import Path
 
 from ._case import case_arguments, case_from
 
-FILES = ("nyquist_H.png", "fig09_receptances.png", "fig12_wheel_Y11_zoom.png", "fig13_total_Y33_zoom.png",
-         "fig14_gradient_regions.png", "fig16_Y33_two_kh.png")
+FILES = ("fig02_adhesion.png", "nyquist_H.png", "fig09_receptances.png", "fig12_wheel_Y11_zoom.png",
+         "fig13_total_Y33_zoom.png", "fig14_gradient_regions.png", "fig16_Y33_two_kh.png")
 
 
 def register(sub) -> None:
-    p = sub.add_parser("figures", help="the paper's figures the other commands do not draw: Nyquist plot of H, "
-                                       "Figs. 9, 12, 13, 14, 16 (PNG)")
+    p = sub.add_parser("figures", help="the paper's figures the other commands do not draw: Fig. 2, Nyquist plot of "
+                                       "H, Figs. 9, 12, 13, 14, 16 (PNG)")
     case_arguments(p)
     p.add_argument("--out", type=Path, default=Path("out/figures"), help="output directory (default out/figures)")
     p.set_defaults(func=run)
@@ -40,7 +41,13 @@ def paper_figures(case, progress=None) -> dict:
     from .. import paper
     from ..datasets import fetch
     from ..io import load_receptance
-    from ..paper_plots import plot_gradient_regions, plot_mobility_zoom, plot_nyquist, plot_receptances
+    from ..paper_plots import (
+        plot_adhesion,
+        plot_gradient_regions,
+        plot_mobility_zoom,
+        plot_nyquist,
+        plot_receptances,
+    )
     from ..squeal.stability import CHART_CREEPAGE
     say = progress or (lambda text: None)
     f2c = float(case.wheel_modes["frequency"].sel(mode="(2,C)"))
@@ -48,8 +55,13 @@ def paper_figures(case, progress=None) -> dict:
     waves = {"(2,C)B": f2c - split, "(2,C)F": f2c + split}
     band = np.arange(round(f2c - 45), round(f2c + 45), 0.01)
     figs = {}
+    say("Fig. 2: adhesion curve")
+    lam = np.linspace(1e-5, 0.03, 3000)
+    opt, mu_opt = case.creep.optimum()
+    figs["fig02_adhesion.png"] = plot_adhesion(lam, case.creep.mu1(lam), (opt, mu_opt),
+                                               case.creep.steepest_falling_gradient(),
+                                               title=f"adhesion curve at {3.6 * case.speed:.0f} km/h (cf. Fig. 2)")
     say("Nyquist plot of H")
-    opt = case.creep.optimum()[0]
     lg = case.loop_gain(band, np.array([0.005, opt, 0.010]))
     figs["nyquist_H.png"] = plot_nyquist(lg, title=f"Nyquist plot of H around (2,C), {band[0]:.0f}-{band[-1]:.0f} Hz, "
                                                    f"kH = {float(case.contact.kh):.3g} N/m\n(Sec. 4.1, Eq. 11)")
