@@ -58,3 +58,16 @@ def test_mechanism_forward_wave_message(tmp_path, capsys):
     assert "forward wave is not unstable at creepage 0.61" in err and "negative creepage" in err
     assert "--frequency" in err and "give frequency=" not in err and "Traceback" not in err
     assert main(["mechanism", "--wave", "forward", "--creepage", "-0.6", "--out", str(tmp_path / "m")]) == 0
+
+
+def test_mechanism_figures_hold_both_waves(tmp_path):
+    """Figs. 11, 17 and 18 cover both (2,C) waves (the paper's Fig. 17 shows both), whatever the model's (2,C)."""
+    from workbench.case import paper_case
+    case = paper_case()
+    f2c = float(case.wheel_modes["frequency"].sel(mode="(2,C)"))
+    split = 2 * case.mobility_operator.rotation_rate / (2 * 3.141592653589793)
+    out = tmp_path / "m"
+    assert main(["mechanism", "--out", str(out)]) == 0
+    for name in ("mechanism.nc", "terms.nc"):
+        f = open_dataset(out / name)["frequency"].values
+        assert f.min() < f2c - split - 2 and f.max() > f2c + split + 2, name

@@ -38,6 +38,10 @@ def run(args) -> int:
     f2c = float(case.wheel_modes["frequency"].sel(mode="(2,C)")) if "(2,C)" in case.wheel_modes["mode"] else None
     lo, hi = fig11_window(f2c) if f2c is not None else FIG11_WINDOW
     window = tuple(args.window) if args.window else (min(lo, f0 - 10.0), max(hi, f0 + 10.0))
+    # Figs. 17/18 over the same window (both waves, as the paper's Fig. 17); the values at f0 do not change
+    search = mech.attrs.get("search")
+    mech = case.mechanism(frequency=f0, creepage=lam, mode=args.mode, wave=args.wave, window=window)
+    mech.attrs["search"] = search          # how f0 was found (the second call is given it)
     terms = case.term_bode(creepage=lam, window=window)
     args.out.mkdir(parents=True, exist_ok=True)
     write_dataset(mech, args.out / "mechanism.nc")
