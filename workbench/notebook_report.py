@@ -46,6 +46,7 @@ class NotebookExecutionError(ModelError):
     """A notebook of the report raised an exception; the message names the notebook, the cell and the error."""
 
     def __init__(self, notebook: str, message: str):
+        self.message = message
         super().__init__(f"notebook {notebook}", message)
 
 
@@ -197,7 +198,8 @@ def inject_parameters(nb, parameters: Mapping):
     return nb
 
 
-def execute_notebook(spec: NotebookSpec, workdir, *, parameters: Mapping | None = None, timeout: float = 1800,
+def execute_notebook(spec: NotebookSpec, workdir, *, parameters: Mapping | None = None,
+                     optional: Mapping | None = None, timeout: float = 1800,
                      kernel_name: str = "python3") -> ExecutedNotebook:
     """Execute one notebook (jupytext + nbclient) in ``workdir``.
 
@@ -209,6 +211,9 @@ def execute_notebook(spec: NotebookSpec, workdir, *, parameters: Mapping | None 
         The kernel's working directory.
     parameters : Mapping, optional
         Injected on top of ``spec.parameters``.
+    optional : Mapping, optional
+        Injected too if the notebook has a cell tagged ``parameters`` (else left out: a notebook without
+        parameters runs as it is).
     timeout : float
         Longest a cell may run [s].
     kernel_name : str
@@ -228,7 +233,9 @@ def execute_notebook(spec: NotebookSpec, workdir, *, parameters: Mapping | None 
     import nbclient
     from nbclient.exceptions import CellExecutionError, CellTimeoutError
     nb = jupytext.read(spec.path)
-    inject_parameters(nb, {**dict(spec.parameters), **dict(parameters or {})})
+    tagged = any("parameters" in c.get("metadata", {}).get("tags", []) for c in nb.cells)
+    inject_parameters(nb, {**(dict(optional or {}) if tagged else {}), **dict(spec.parameters),
+                           **dict(parameters or {})})
     nb.metadata.setdefault("kernelspec", {"name": kernel_name, "display_name": "Python 3", "language": "python"})
     start = time.perf_counter()
     client = nbclient.NotebookClient(nb, timeout=timeout, kernel_name=kernel_name,
@@ -237,9 +244,15 @@ def execute_notebook(spec: NotebookSpec, workdir, *, parameters: Mapping | None 
         # the kernel process's own log (e.g. ipykernel's notice about its local TCP sockets) is not the report's:
         # what the notebook prints or raises reaches the outputs through the kernel protocol
         client.execute(stderr=subprocess.DEVNULL)
-    except (CellExecutionError, CellTimeoutError) as exc:
-        text = str(exc).strip().splitlines()
-        raise NotebookExecutionError(spec.path.name, "\n".join(text[-12:])) from None
+    except CellTimeoutError:
+        raise NotebookExecutionError(spec.path.name, f"a cell ran longer than {timeout:g} s (--timeout)") from None
+    except CellExecutionError as exc:
+        cells = [k for k, c in enumerate(nb.cells) if c.cell_type == "code" and any(
+            o.get("output_type") == "error" for o in c.get("outputs", []))]
+        where = f"code cell {cells[0] + 1}" if cells else "a cell"
+        first = nb.cells[cells[0]].source.strip().splitlines()[:1] if cells else []
+        code = f" ({first[0][:80]!r})" if first else ""
+        raise NotebookExecutionError(spec.path.name, f"{where}{code} raised {exc.ename}: {exc.evalue}") from None
     elapsed = time.perf_counter() - start
     inputs = []
     for cell in nb.cells:
@@ -517,8 +530,8 @@ def build_report(out, *, specs: list[NotebookSpec] | None = None, quick: bool = 
     ----------
     out : str or pathlib.Path
         The report directory (``workbench.io.atomic.atomic_output``): ``report.html``, ``notebooks/NAME.ipynb``
-        and each notebook's own outputs in ``NAME/`` (the injected parameter ``out_dir``, relative to the
-        kernel's working directory, the report directory).
+        and each notebook's own outputs in ``NAME/`` (the parameter ``out_dir``, injected into a notebook that
+        has a parameters cell, relative to the kernel's working directory, the report directory).
     specs : list of NotebookSpec, optional
         Default :func:`notebook_specs` (``quick`` passed on).
     quick : bool
@@ -549,7 +562,7 @@ def build_report(out, *, specs: list[NotebookSpec] | None = None, quick: bool = 
         executed = []
         for k, spec in enumerate(specs):
             say(f"notebook {k + 1}/{len(specs)}: {spec.path.name} ...")
-            ex = execute_notebook(spec, tmp, parameters={"out_dir": spec.name}, timeout=timeout)
+            ex = execute_notebook(spec, tmp, optional={"out_dir": spec.name}, timeout=timeout)
             say(f"notebook {k + 1}/{len(specs)}: {spec.path.name} done in {ex.elapsed:.0f} s")
             nbformat.write(ex.notebook, tmp / "notebooks" / f"{spec.name}.ipynb")
             executed.append(ex)

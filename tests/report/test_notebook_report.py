@@ -173,3 +173,19 @@ def test_quick_report_end_to_end(quick_report: Path):
         assert sha256(fetch(name)) in page, name
     manifest = json.loads((quick_report / "manifest.json").read_text())
     assert "report.html" in manifest["files"] and manifest["package_version"] in page
+
+
+def test_failing_notebook_exit_2_and_nothing_written(tmp_path, capsys):
+    """A notebook that raises: exit code 2, the message names the notebook and the error, no report directory."""
+    pytest.importorskip("nbclient")
+    pytest.importorskip("ipykernel")
+    from workbench.cli import main
+    nbdir = tmp_path / "nbs"
+    nbdir.mkdir()
+    (nbdir / "bad.py").write_text(NB_HEADER + "# %% [markdown]\n# # Bad\n\n# %%\nraise ValueError('no data here')\n",
+                                  encoding="utf-8")
+    out = tmp_path / "rep"
+    assert main(["report", "--notebooks", str(nbdir), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "notebook bad.py" in err and "no data here" in err and "Traceback (most recent call last)" not in err
+    assert not out.exists()

@@ -47,13 +47,17 @@ def run(args) -> int:
         raise ModelError("report", f"needs {', '.join(missing)}: install the notebooks extra, "
                                    "pip install 'squeal-workbench[notebooks]' (or -e \".[notebooks]\" in a clone)")
     from ..io.atomic import check_output_dir
-    from ..notebook_report import build_report, notebook_specs
+    from ..notebook_report import NotebookExecutionError, build_report, notebook_specs
     check_output_dir(args.out)
     specs = notebook_specs(args.notebooks, quick=args.quick, only=args.only)
     cmd = "workbench report --out " + str(args.out) + (" --quick" if args.quick else "") + \
         (" --only " + " ".join(args.only) if args.only else "")
-    page = build_report(args.out, specs=specs, timeout=args.timeout, command=cmd,
-                        progress=lambda text: print(f"... {text}", file=sys.stderr, flush=True))
+    try:
+        page = build_report(args.out, specs=specs, timeout=args.timeout, command=cmd,
+                            progress=lambda text: print(f"... {text}", file=sys.stderr, flush=True))
+    except NotebookExecutionError as exc:
+        print(f"error: {exc.argument}: {exc.message}; nothing written to {args.out}", file=sys.stderr)
+        return 2
     print(f"wrote {page} and {len(specs)} executed notebook(s) in {page.parent / 'notebooks'}")
     return 0
 
