@@ -92,7 +92,7 @@ plots.plot_terms(terms).savefig(OUT / "fig11_terms.png", dpi=110)
 # ## Figs. 17 and 18 — mechanism at the unstable frequency
 
 # %%
-mech = case.mechanism()
+mech = case.mechanism(window=fig11_window(f2c))     # both (2,C) waves, as the paper's Fig. 17
 for name, fig in zip(("fig17_B", "fig18_receptances"), plots.plot_mechanism(mech)):
     fig.savefig(OUT / f"{name}.png", dpi=110)
 print({k: mech.attrs[k] for k in ("frequency_unstable", "force_ratio", "energy_flow_sign")},
