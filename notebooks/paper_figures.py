@@ -1,7 +1,7 @@
 # ---
 # jupyter:
 #   jupytext:
-#     formats: py:percent
+#     formats: ipynb,py:percent
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -13,28 +13,33 @@
 #
 # *Frequency domain model for railway wheel squeal resulting from unsteady longitudinal creepage*: the model
 # figures recomputed by the workbench with its own FE-derived wheel modal model
-# (`data/wheel/wheel_modes_type_A_916mm.csv`). Executed by the test suite (`tests/test_notebooks.py`).
-# Set `OUT` to a directory to keep the figures.
+# (`data/wheel/wheel_modes_type_A_916mm.csv`). Executed by the test suite (`tests/test_notebooks.py`) and by
+# `workbench report`; the figures are shown inline and written to `out_dir` (a parameter).
+
+# %% tags=["parameters"]
+import os
+
+out_dir = os.environ.get("WORKBENCH_NOTEBOOK_OUT", "out/notebooks/paper_figures")
 
 # %%
-import os
+# %matplotlib inline
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
 import workbench as wb
-from workbench import paper, plots
+from workbench import datasets, paper, plots
+from workbench.notebook_report import record_inputs
 from workbench.report import comparison_markdown, fig11_window, paper_comparison
 from workbench.squeal import dominance_regions
 
-OUT = Path(os.environ.get("WORKBENCH_NOTEBOOK_OUT", "out/notebooks/paper_figures"))
+OUT = Path(out_dir)
 OUT.mkdir(parents=True, exist_ok=True)
 case = wb.paper_case()
 print(case.summary())
+inputs = record_inputs([datasets.path(name) for name in sorted(datasets.registry())
+               if name.startswith("paper/") or name == "wheel/wheel_modes_type_A_916mm.csv"])
 
 # %% [markdown]
 # ## Fig. 2 — adhesion curve (Polach, Kraft falling friction, 60 km/h)
@@ -67,7 +72,10 @@ plots.plot_mobility(mob, "wheel").savefig(OUT / "fig06_wheel_mobility.png", dpi=
 creepage = np.round(np.arange(0.30, 1.5001, 0.005), 4) / 100
 for kh, name in ((8e8, "fig10"), (6e8, "fig15")):
     chart = case.replace(kh=kh).stability_chart(creepage)
-    fig = plots.plot_stability_chart(chart)
+    lo, hi = chart.attrs["squeal_band"]
+    in_band = [str(m) for m, f in zip(case.wheel_modes["mode"].values, case.wheel_modes["frequency"].values)
+               if lo <= f <= hi]
+    fig = plots.plot_stability_chart(chart, checked=in_band)
     fig.savefig(OUT / f"{name}_stability_kh{kh:.0e}.png", dpi=110)
     print(f"kH = {kh:.0e} N/m")
     print(dominance_regions(chart).to_string(index=False))
@@ -84,7 +92,7 @@ plots.plot_terms(terms).savefig(OUT / "fig11_terms.png", dpi=110)
 # ## Figs. 17 and 18 — mechanism at the unstable frequency
 
 # %%
-mech = case.mechanism()
+mech = case.mechanism(window=fig11_window(f2c))     # both (2,C) waves, as the paper's Fig. 17
 for name, fig in zip(("fig17_B", "fig18_receptances"), plots.plot_mechanism(mech)):
     fig.savefig(OUT / f"{name}.png", dpi=110)
 print({k: mech.attrs[k] for k in ("frequency_unstable", "force_ratio", "energy_flow_sign")},
@@ -99,8 +107,27 @@ fig = plots.plot_direction_maps([maps["non-rotating"], maps["rotating"]], list(m
 fig.savefig(OUT / "fig21_directions.png", dpi=110)
 
 # %% [markdown]
+# ## The Nyquist plot of H, Figs. 9, 12, 13, 14 and 16 (`workbench figures`)
+#
+# The Nyquist plot of the loop gain around the (2,C) waves at three creepages (Sec. 4.1: unstable where the curve
+# crosses the real axis right of +1); Fig. 9: the receptances of the shipped (SYNTHETIC) UFF with the squeal modes
+# of Sec. 5.1; Fig. 12: the wheel's Y11 with the backward and forward (2,C) wave resonances; Fig. 13: the total Y33,
+# whose anti-resonances are the contact-coupled resonances; Fig. 16: Y33 at kH = 6e8 and 8e8 N/m; Fig. 14: every
+# instability of the Fig. 10 chart against the creep-curve gradient.
+
+# %%
+from workbench.commands.figures import paper_figures  # noqa: E402
+
+for name, fig in paper_figures(case).items():
+    fig.savefig(OUT / name, dpi=110)
+    if name == "fig02_adhesion.png":       # shown above already
+        plt.close(fig)
+
+# %% [markdown]
 # ## The paper's claims against the workbench
 
 # %%
+from IPython.display import Markdown, display  # noqa: E402
+
 table = paper_comparison(case)
-print(comparison_markdown(table[["claim", "paper", "ours", "agree"]]))
+display(Markdown(comparison_markdown(table[["claim", "section", "paper", "ours", "agree", "note"]])))

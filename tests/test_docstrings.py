@@ -22,6 +22,7 @@ PUBLIC = [
     "workbench.campaign",
     "workbench.wheelfe",
     "workbench.wheel_model",
+    "workbench.notebook_report",
 ]
 # Modules whose docstrings are still being brought to the standard (issue "One house"); must end empty.  A module
 # listed here that passes makes the test fail (strict xfail), so the list only shrinks.

@@ -1,9 +1,14 @@
 """Figures. Plot functions take datasets and return matplotlib figures; they compute nothing of the model."""
 from __future__ import annotations
 
+import os
+
 import matplotlib
 
-matplotlib.use("Agg")
+# Agg (files, no display) unless a backend was asked for: a Jupyter kernel sets MPLBACKEND to its inline
+# backend, so figures made in an executed notebook are kept in it
+if not os.environ.get("MPLBACKEND"):
+    matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
@@ -13,19 +18,25 @@ __all__ = ["plot_mobility"]
 
 def plot_mobility(ds: xr.Dataset, component: str = "wheel", pairs=("Y33", "Y11", "Y31"), title: str | None = None):
     """|Y33|, |Y11|, |Y31| of one component on a log axis, like the paper's Fig. 6 (wheel, with rotation)."""
-    fig, ax = plt.subplots(figsize=(9, 4.5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(10.5, 4.5), constrained_layout=True)
     f = ds["frequency"].values
     labels = {"Y33": "vertical point $|Y_{33}|$", "Y11": "longitudinal point $|Y_{11}|$",
               "Y31": "vertical/longitudinal cross $|Y_{31}|$", "Y22": "lateral point $|Y_{22}|$",
               "Y32": "vertical/lateral cross $|Y_{32}|$"}
+    drawn = []
     for name in pairs:
         y = ds[name].sel(component=component).values if "component" in ds[name].dims else ds[name].values
         ax.semilogy(f, np.abs(y), lw=0.8, label=labels.get(name, name))
+        drawn.append(np.abs(y))
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("mobility magnitude [m/(N s)]")
     ax.set_xlim(f[0], f[-1])
+    values = np.concatenate(drawn) if drawn else np.array([])
+    values = values[np.isfinite(values) & (values > 0)]
+    if values.size:      # the axis spans the data (the deepest 0.5 % of dips, e.g. Y31 -> 0 as f -> 0, may clip)
+        ax.set_ylim(0.5 * np.quantile(values, 0.005), 2.0 * values.max())
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(loc="lower right")
+    fig.legend(loc="outside right upper", fontsize=8)
     speed = ds.attrs.get("speed", float("nan"))
     ax.set_title(title or f"{component} contact-point mobilities"
                  + (f", {speed * 3.6:.0f} km/h" if np.isfinite(speed) else ", non-rotating"))
@@ -81,15 +92,18 @@ def plot_terms(ds: xr.Dataset):
              ("H", "(e) Terms 1+2+3")]
     fig, axes = plt.subplots(2, 5, figsize=(17, 6), sharex=True, constrained_layout=True)
     f = ds["frequency"].values
-    marks = [*np.atleast_1d(ds["resonance_frequency"].values), *np.atleast_1d(ds["antiresonance_frequency"].values)]
+    resonances = np.atleast_1d(ds["resonance_frequency"].values)
+    antiresonances = np.atleast_1d(ds["antiresonance_frequency"].values)
     for col, (name, title) in enumerate(names):
         am, ap = axes[0, col], axes[1, col]
         am.semilogy(f, ds[f"{name}_magnitude"].values, lw=1.0)
-        am.axhline(1.0, color="r", lw=0.6)
+        am.axhline(1.0, color="r", lw=0.6, label="|term| = 1")
         ap.plot(f, np.rad2deg(ds[f"{name}_phase"].values), lw=1.0)
-        for x in marks:
-            am.axvline(x, color="k", ls=":", lw=0.6)
-            ap.axvline(x, color="k", ls=":", lw=0.6)
+        for xs, style, what in ((resonances, ":", "wave resonance (max |$Y_{w,11}$|)"),
+                                (antiresonances, "--", "$Y_{33}$ anti-resonance")):
+            for k, x in enumerate(xs):
+                am.axvline(x, color="k", ls=style, lw=0.6, label=what if k == 0 else None)
+                ap.axvline(x, color="k", ls=style, lw=0.6)
         am.set_title(title)
         ap.set_yticks([-180, -90, 0, 90, 180])
         ap.set_xlabel("frequency [Hz]")
@@ -100,6 +114,8 @@ def plot_terms(ds: xr.Dataset):
     axes[0, 0].set_xlim(f[0], f[-1])
     fig.suptitle(f"Terms of Eq. 11 at creepage {100 * ds.attrs['creepage']:.2f} % "
                  f"(gradient {ds.attrs.get('gradient', float('nan')):.2f})")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8)
     return fig
 
 
@@ -132,11 +148,15 @@ def plot_direction_maps(maps, titles=None):
 __all__ += ["plot_stability_chart"]
 
 
-def plot_stability_chart(chart: xr.Dataset, title: str | None = None):
+def plot_stability_chart(chart: xr.Dataset, title: str | None = None, checked=None):
     """Stability chart like the paper's Figs. 10/15: the loop gain (> 1) of every instability against creepage [%]
     on a log axis, one marker/colour per mode and wave; the adhesion curve mu1 on a second axis; the adhesion
-    optimum (``attrs['optimum_creepage']``) as a vertical dotted line."""
-    fig, ax = plt.subplots(figsize=(9, 5), constrained_layout=True)
+    optimum (``attrs['optimum_creepage']``) as a vertical dotted line; the dominant mode of each creepage as a
+    coloured band along the top; the legend outside the axes.  ``checked``: the mode labels of the modal model in
+    the squeal band; those without any instability in the sweep are named under the chart ("checked, stable"), so
+    that an absent mode does not look like a plotting fault."""
+    from matplotlib.ticker import FuncFormatter, LogLocator
+    fig, ax = plt.subplots(figsize=(10, 5.4), constrained_layout=True)
     lam = chart["creepage"].values * 100.0
     labels = chart["label"].values.astype(str) if chart.sizes.get("instability", 0) else np.array([], str)
     gain = chart["loop_gain"].values if labels.size else np.array([])
@@ -145,19 +165,30 @@ def plot_stability_chart(chart: xr.Dataset, title: str | None = None):
     markers = "osD^v<>pPX*h"
     uniq = sorted(set(labels), key=lambda s: float(np.median(freq[labels == s])))
     cmap = plt.get_cmap("tab10" if len(uniq) <= 10 else "tab20")
+    colour = {lab: cmap(k % cmap.N) for k, lab in enumerate(uniq)}
     for k, lab in enumerate(uniq):
         sel = labels == lab
-        ax.semilogy(x[sel], gain[sel], ls="none", marker=markers[k % len(markers)], ms=4, color=cmap(k % cmap.N),
+        ax.semilogy(x[sel], gain[sel], ls="none", marker=markers[k % len(markers)], ms=4, color=colour[lab],
                     label=f"{lab} ({np.median(freq[sel]):.0f} Hz)")
     ax.set_xlabel("longitudinal creepage [%]")
     ax.set_ylabel("loop gain (Re H at Im H = 0, > 1)")
     ax.set_xlim(lam.min(), lam.max())
     if gain.size:
         ax.set_ylim(1.0, 1.5 * float(gain.max()))
+    ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 3.0, 5.0)))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(plt.NullFormatter())
     ax.grid(True, which="both", alpha=0.3)
     if "optimum_creepage" in chart.attrs:
         ax.axvline(100.0 * float(chart.attrs["optimum_creepage"]), color="k", ls=":", lw=1.2,
                    label="adhesion optimum")
+    dominant = chart["dominant_mode"].values.astype(str) if "dominant_mode" in chart else np.array([], str)
+    if dominant.size == lam.size and lam.size > 1:
+        step = float(np.median(np.diff(np.sort(lam))))
+        for xk, dk in zip(lam, dominant):
+            if dk in colour:
+                ax.axvspan(xk - step / 2, xk + step / 2, ymin=0.965, ymax=1.0, color=colour[dk], lw=0)
+        ax.text(0.005, 0.955, "band: dominant mode", transform=ax.transAxes, fontsize=7, va="top", color="0.3")
     ax2 = ax.twinx()
     order = np.argsort(lam)
     ax2.plot(lam[order], chart["mu1"].values[order], color="0.3", lw=1.2, label="adhesion curve $\\mu_1$")
@@ -165,7 +196,16 @@ def plot_stability_chart(chart: xr.Dataset, title: str | None = None):
     ax2.set_ylim(0, max(0.05, 1.1 * float(np.nanmax(np.abs(chart["mu1"].values)))))
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="upper left", fontsize=8, ncol=2)
+    fig.legend(h1 + h2, l1 + l2, loc="outside right upper", fontsize=8)
+    if checked is not None:
+        from .labels import base_mode
+        seen = {base_mode(lab) for lab in uniq}
+        stable = [str(m) for m in checked if str(m) not in seen]
+        if stable:
+            import textwrap
+            note = textwrap.fill(f"checked, no instability in this sweep ({len(stable)} modes of the squeal band): "
+                                 + ", ".join(stable), 190)
+            fig.supxlabel(note, fontsize=7, color="0.25", x=0.01, ha="left")
     kh = chart.attrs.get("case_kh")
     ax.set_title(title or "stability chart" + (f", kH = {float(kh):.3g} N/m" if kh else "")
                  + f" ({chart.attrs.get('method', '')})")

@@ -57,7 +57,7 @@ def _progress():
         def report(done, total):
             print(f"  creepages {done}/{total} ({100 * done / total:.0f} %)", file=sys.stderr)
         return report, None
-    bar = tqdm(total=None, unit="creepage", file=sys.stderr)
+    bar = tqdm(total=None, unit=" creepages", desc="stability chart", file=sys.stderr)
 
     def report(done, total):
         bar.total = total
@@ -96,7 +96,10 @@ def _run(args, out) -> int:
     if bar is not None:
         bar.close()
     paths = write_chart(chart, out)
-    fig = plot_stability_chart(chart)
+    lo, hi = chart.attrs["squeal_band"]
+    f_modes = case.wheel_modes["frequency"].values
+    checked = [str(m) for m, f in zip(case.wheel_modes["mode"].values, f_modes) if lo <= f <= hi]
+    fig = plot_stability_chart(chart, checked=checked)
     fig.savefig(out / "stability_chart.png", dpi=130)
     print(f"{lam.size} creepages {100 * lam[0]:g}-{100 * lam[-1]:g} %, method {args.method}, "
           f"{chart.sizes['instability']} instabilities, {case.wheel_modes.sizes['mode']} wheel modes")

@@ -23,7 +23,12 @@ def register(sub) -> None:
                                         "scores, hypotheses, figures and summary.md in --out")
     p.add_argument("--events", type=Path, default=None,
                    help="events file (default: the shipped SYNTHETIC campaign data/synthetic/campaign_events.csv)")
-    p.add_argument("--wheel-type", default="A", help="wheel type to model (default A)")
+    p.add_argument("--wheel-type", default="A", help="wheel type to model (default A; the modal test and the FE modal "
+                                                     "model are of type A, another type is refused)")
+    from ._table_format import table_format_arguments
+    table_format_arguments(p)       # --sep, --decimal of --events and --wheel-loads
+    p.add_argument("--modal-test", type=Path, default=None,
+                   help="modal test of the wheel at 916 mm (Table 2 layout; default data/paper/modal_test_type_A.csv)")
     p.add_argument("--out", type=Path, default=Path("out/validate"), help="report directory (default out/validate)")
     p.add_argument("--modal-model", choices=("sweep", "shifted"), default="sweep",
                    help="wheel modal model at the event diameter: FE diameter sweep (default) or the 916 mm model "
@@ -54,8 +59,10 @@ def check(args):
     work_size("--n-boot", args.n_boot, "resamples")
     work_size("--n-permutations", args.n_permutations, "resamples")
     _check_scheduler(args.scheduler)
-    events = None if args.events is None else load_events(args.events)   # bad files are refused now, not after
-    return events, None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads)   # the model runs
+    dialect = dict(sep=args.sep, decimal=args.decimal)     # a CSV of one's own in another dialect (--sep, --decimal)
+    # bad files are refused now, not after the model runs
+    events = None if args.events is None else load_events(args.events, **dialect)
+    return events, None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads, **dialect)
 
 
 _LOCAL_SCHEDULERS = ("threads", "processes", "sync", "synchronous", "single-threaded")
@@ -88,13 +95,17 @@ def run(args) -> int:
 
 
 def _run(args, out, events, wheel_loads) -> int:
+    import warnings
+
     from ..campaign.summary import headline_text
-    from ..campaign.validate import validate
-    res = validate(args.events if events is None else events, wheel_type=args.wheel_type, out=out,
-                   modal_model=args.modal_model,
-                   scheduler=args.scheduler, n_creepage=args.n_creepage, wheel_loads=wheel_loads,
-                   load_method=args.load_method, n_boot=args.n_boot, n_permutations=args.n_permutations,
-                   on_bad="error" if args.strict else "warn", progress=not args.no_progress)
+    from ..campaign.validate import ValidationWarning, validate
+    with warnings.catch_warnings():     # each warning is printed once: in the headline below (and in summary.md)
+        warnings.simplefilter("ignore", ValidationWarning)
+        res = validate(args.events if events is None else events, wheel_type=args.wheel_type, out=out,
+                       modal_model=args.modal_model, modal_test=args.modal_test, scheduler=args.scheduler,
+                       n_creepage=args.n_creepage, wheel_loads=wheel_loads, load_method=args.load_method,
+                       n_boot=args.n_boot, n_permutations=args.n_permutations,
+                       on_bad="error" if args.strict else "warn", progress=not args.no_progress)
     print(headline_text(res))
     print(f"wrote {len(res.files)} files to {args.out} (summary: {args.out / 'summary.md'})")
     return 0

@@ -39,8 +39,11 @@ def _parameters(args) -> tuple:
 
 
 def _run(args, out, params) -> int:
+    import sys
+
     from ..wheel_report import COMMAND, build_report, write_report
-    rep = build_report(max_nfev=args.max_nfev, update=not args.no_update, parameters=params)
+    rep = build_report(max_nfev=args.max_nfev, update=not args.no_update, parameters=params,
+                       progress=lambda text: print(f"... {text}", file=sys.stderr, flush=True))
     cmd = f"{COMMAND} --out {args.out}"
     if not args.no_update:
         cmd += f" --max-nfev {args.max_nfev}" + (f" --parameters {','.join(params)}" if args.parameters else "")
