@@ -98,11 +98,12 @@ def paper_figures(case, progress=None) -> dict:
 def run(args) -> int:
     import matplotlib.pyplot as plt
 
-    from ..io.atomic import atomic_output, check_output_dir
-    out = check_output_dir(args.out)
+    from ..io.atomic import check_output_dir
+    from ._options import output
+    check_output_dir(args.out)       # before any work
     case = case_from(args)
-    figs = paper_figures(case, progress=lambda text: print(f"... {text}", file=sys.stderr, flush=True))
-    with atomic_output(out, command="workbench figures", inputs={"case": case.summary()}) as tmp:
+    with output(args, "figures") as tmp:       # the lock for the whole run, manifest.json
+        figs = paper_figures(case, progress=lambda text: print(f"... {text}", file=sys.stderr, flush=True))
         for name, fig in figs.items():
             fig.savefig(tmp / name, dpi=130)
             plt.close(fig)
