@@ -42,3 +42,22 @@ def test_every_help_has_examples():
 def test_example_parses(line):
     args = build_parser().parse_args(shlex.split(line))
     assert callable(args.func)
+
+
+def test_one_out_convention():
+    """Every command that writes a directory defaults ``--out`` to ``out/<command>``; only ``wheel-modes``, which
+    writes one file (and could otherwise replace the shipped model), requires it."""
+    parsers = dict(_parsers(build_parser()))
+    seen = 0
+    for name, p in parsers.items():
+        outs = [a for a in p._actions if "--out" in a.option_strings]
+        if not outs:
+            continue
+        seen += 1
+        (out,) = outs
+        if name == "wheel-modes":
+            assert out.required
+        else:
+            assert not out.required and str(out.default) == f"out/{name}", (name, out.default)
+            assert f"out/{name}" in out.help
+    assert seen >= 10

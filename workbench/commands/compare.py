@@ -11,7 +11,7 @@ from ._options import output
 def register(sub) -> None:
     p = sub.add_parser("compare", help="table of the paper's quantitative claims against the workbench")
     case_arguments(p)
-    p.add_argument("--out", type=Path, default=Path("out/compare"), help="output directory")
+    p.add_argument("--out", type=Path, default=Path("out/compare"), help="output directory (default out/compare)")
     p.add_argument("--with-paper-fe", action="store_true",
                    help="add columns for the same FE model with the paper's FE frequencies of Table 2")
     p.set_defaults(func=run)

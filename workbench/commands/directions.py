@@ -15,7 +15,7 @@ def register(sub) -> None:
     p.add_argument("--nmu", type=int, default=71, help="number of friction levels in 0-0.7 (default 71)")
     p.add_argument("--mu-max", type=float, default=0.7, help="largest friction level (default 0.7)")
     p.add_argument("--fmax", type=float, default=6000.0, help="highest frequency [Hz] (default 6000)")
-    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.add_argument("--out", type=Path, default=Path("out/directions"), help="output directory (default out/directions)")
     p.set_defaults(func=run)
 
 

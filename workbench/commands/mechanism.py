@@ -20,7 +20,7 @@ def register(sub) -> None:
     p.add_argument("--window", type=float, nargs=2, metavar=("LO", "HI"),
                    help="frequency window [Hz] of the term Bode plot (default: Fig. 11's window moved with the "
                         "model's (2,C) frequency, which holds both (2,C) waves, widened to f0 -/+ 10 if needed)")
-    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.add_argument("--out", type=Path, default=Path("out/mechanism"), help="output directory (default out/mechanism)")
     p.set_defaults(func=run)
 
 

@@ -13,7 +13,7 @@ def register(sub) -> None:
     mob.add_argument("--fmin", type=float, default=0.1, help="first frequency [Hz] (default 0.1)")
     mob.add_argument("--fmax", type=float, default=6000.0, help="last frequency [Hz] (default 6000)")
     mob.add_argument("--df", type=float, default=0.1, help="frequency step [Hz] (default 0.1, as the paper)")
-    mob.add_argument("--out", required=True, type=Path, help="output directory")
+    mob.add_argument("--out", type=Path, default=Path("out/mobility"), help="output directory (default out/mobility)")
     mob.set_defaults(func=run)
 
 

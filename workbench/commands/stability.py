@@ -46,7 +46,7 @@ def register(sub) -> None:
     p.add_argument("--fmax", type=float, default=6000.0, help="highest frequency [Hz] (default 6000)")
     p.add_argument("--squeal-band", type=float, nargs=2, metavar=("LOW", "HIGH"),
                    help="band [Hz] of the in-band dominant (squeal) mode (default: workbench.squeal.SQUEAL_BAND)")
-    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.add_argument("--out", type=Path, default=Path("out/stability"), help="output directory (default out/stability)")
     p.set_defaults(func=run)
 
 

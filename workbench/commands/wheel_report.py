@@ -7,8 +7,9 @@ from pathlib import Path
 def register(sub) -> None:
     p = sub.add_parser("wheel-report", help="wheel FE report: FE vs Table 2, model updating, df/dD (CSV, "
                                             "report.md, PNG figures)")
-    p.add_argument("--out", type=Path, required=True, help="directory to write fe_vs_measured.csv, updating.csv, "
-                                                          "dfdD.csv, report.md and the figures into")
+    p.add_argument("--out", type=Path, default=Path("out/wheel-report"),
+                   help="directory to write fe_vs_measured.csv, updating.csv, dfdD.csv, report.md and the figures "
+                        "into (default out/wheel-report; data/wheel is the shipped copy)")
     p.add_argument("--max-nfev", type=int, default=8,
                    help="budget of the model updating (least-squares iterations, each ~6 FE solves; default 8)")
     p.add_argument("--parameters", default=None,
