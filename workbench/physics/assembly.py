@@ -18,6 +18,7 @@ import xarray as xr
 from .. import units
 from ..errors import ModelError
 from .contact import ContactParams
+from .panel_rows import wheel_mobility_panels
 from .rail import TrackParams, longitudinal_point_mobility, rail_mobility, vertical_point_mobility
 from .wheel import PAIRS, WheelRows, wheel_mobility, wheel_mobility_rows
 
@@ -164,8 +165,12 @@ class RailTable:
         if not (self.step > 0 and self.f_max > 4 * self.step):
             raise ModelError("step", f"need 0 < step < f_max / 4, got step={self.step!r}, f_max={self.f_max!r}")
         f = np.arange(self.step / 4, self.f_max + 4 * self.step, self.step)
-        return (CubicSpline(f, longitudinal_point_mobility(f, self.track)),
-                CubicSpline(f, vertical_point_mobility(f, self.track)))
+        s11 = CubicSpline(f, longitudinal_point_mobility(f, self.track))
+        s33 = CubicSpline(f, vertical_point_mobility(f, self.track))
+        # the spline's piecewise cubics (c0 s^3 + c1 s^2 + c2 s + c3, s = f - f_i) of both pairs side by side,
+        # evaluated on the uniform grid by index arithmetic (no search)
+        c = np.stack([s11.c, s33.c], axis=-1)                 # (4, N - 1, 2) complex
+        return f, np.ascontiguousarray(np.moveaxis(c, 1, 0)).view(float).reshape(f.size - 1, 4, 4)
 
     def __call__(self, frequency, derivative: bool = False) -> dict:
         """The rail's point mobilities at some frequencies.
@@ -183,15 +188,22 @@ class RailTable:
             ``Y11``, ``Y33`` (and ``dY11``, ``dY33``) -> complex arrays like ``frequency`` [m/(N s)].
         """
         f = np.asarray(frequency, float)
-        s11, s33 = self._splines
-        out = {"Y11": s11(f), "Y33": s33(f)}
+        x, c = self._splines
+        shape = f.shape
+        f = f.ravel()
+        i = np.clip(np.floor((f - x[0]) / self.step).astype(np.intp), 0, x.size - 2)
+        s = (f - x[i])[:, None]
+        ci = c[i]                                           # (P, 4 powers, [Re Y11, Im Y11, Re Y33, Im Y33])
+        v = ((ci[:, 0] * s + ci[:, 1]) * s + ci[:, 2]) * s + ci[:, 3]
+        out = {"Y11": (v[:, 0] + 1j * v[:, 1]).reshape(shape), "Y33": (v[:, 2] + 1j * v[:, 3]).reshape(shape)}
         if derivative:
-            out.update(dY11=s11(f, 1), dY33=s33(f, 1))
+            d = (3.0 * ci[:, 0] * s + 2.0 * ci[:, 1]) * s + ci[:, 2]
+            out.update(dY11=(d[:, 0] + 1j * d[:, 1]).reshape(shape), dY33=(d[:, 2] + 1j * d[:, 3]).reshape(shape))
         return out
 
 
 def total_mobility_rows(frequency, row, wheels: WheelRows, k11, k33, rail: RailTable, *,
-                        pairs=("Y11", "Y31", "Y33"), derivative: bool = False) -> dict:
+                        pairs=("Y11", "Y31", "Y33"), derivative: bool = False, panels=None) -> dict:
     """The Eq. 11 pairs of the total contact mobility ``Y = Y_w + Y_r + Y_c`` (Sec. 4.1) at points of many operating
     points at once: point p is evaluated with the wheel ``row[p]`` (:func:`workbench.physics.wheel.wheel_mobility_rows`,
     Eqs. 1-4), the shared rail (:class:`RailTable`, Sec. 4.3) and that row's contact springs (Sec. 4.4,
@@ -213,6 +225,9 @@ def total_mobility_rows(frequency, row, wheels: WheelRows, k11, k33, rail: RailT
         Which of ``Y11``, ``Y31``, ``Y33``.
     derivative : bool
         Also the frequency derivatives (``dY11``, ...) [m/(N s Hz)].
+    panels : workbench.physics.panel_rows.Panels, optional
+        The wheel part of the points inside these panels (of ``wheels``) from the near/far split of
+        :mod:`workbench.physics.panel_rows`; the exact modal sum elsewhere.
 
     Returns
     -------
@@ -221,7 +236,10 @@ def total_mobility_rows(frequency, row, wheels: WheelRows, k11, k33, rail: RailT
     """
     f = np.asarray(frequency, float).ravel()
     row = np.asarray(row, np.intp).ravel()
-    y = wheel_mobility_rows(f, row, wheels, pairs=pairs, derivative=derivative)
+    if panels is None:
+        y = wheel_mobility_rows(f, row, wheels, pairs=pairs, derivative=derivative)
+    else:
+        y = _wheel_on_panels(f, row, wheels, panels, pairs, derivative)
     yr = rail(f, derivative=derivative) if ("Y11" in pairs or "Y33" in pairs) else {}
     for name, k in (("Y11", k11), ("Y33", k33)):
         if name in pairs:
@@ -230,3 +248,21 @@ def total_mobility_rows(frequency, row, wheels: WheelRows, k11, k33, rail: RailT
             if derivative:
                 y["d" + name] = y["d" + name] + yr["d" + name] + 2j * np.pi * inv_k
     return y
+
+
+def _wheel_on_panels(f, row, wheels, panels, pairs, derivative):
+    """The wheel part: panels where the points lie in one, the exact sum elsewhere."""
+    pid = panels.locate(f, row)
+    inside = pid >= 0
+    if inside.all():
+        return wheel_mobility_panels(panels, f, row, pid, pairs=pairs, derivative=derivative)
+    y = wheel_mobility_rows(f[~inside], row[~inside], wheels, pairs=pairs, derivative=derivative)
+    if not inside.any():
+        return y
+    yp = wheel_mobility_panels(panels, f[inside], row[inside], pid[inside], pairs=pairs, derivative=derivative)
+    out = {}
+    for k, v in y.items():
+        a = np.empty(f.size, complex)
+        a[~inside], a[inside] = v, yp[k]
+        out[k] = a
+    return out

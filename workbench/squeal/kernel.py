@@ -43,13 +43,14 @@ random rows across the declared input ranges.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..labels import STABLE, wave_label
 from ..physics.assembly import RailTable, total_mobility_rows
 from ..physics.creep import CreepLaw
+from ..physics.panel_rows import Panels, build_panels
 from ..physics.wheel import WAVES as WHEEL_WAVES
 from ..physics.wheel import WheelRows, wheel_contributions_rows
 from ..physics.wheel import _rows_inverse_d as _inverse_d_rows
@@ -95,6 +96,9 @@ class KernelOptions:
         along the branch (module doc, step 5) and corrected by one Newton step.
     tol_interp : float
         An interpolated root whose Newton step exceeds it [Hz] is refined from its bracket instead.
+    panel_width : float
+        Width [Hz] of the panels of the near/far split of the modal sum (:mod:`workbench.physics.panel_rows`) in
+        the windows (grid, brackets, roots, attribution); 0: the exact sum everywhere.
     """
 
     f_min: float = 0.1
@@ -111,6 +115,7 @@ class KernelOptions:
     screen_creepages: int = 41
     nodes: int = 41
     tol_interp: float = 1e-5
+    panel_width: float = 40.0
 
 
 # ----------------------------------------------------------------------------------------------- creep factors
@@ -158,10 +163,11 @@ class _Block:
     rail: RailTable
     g: np.ndarray           # (R, C)
     mu: np.ndarray
+    panels: Panels | None = None
 
     def mobility(self, f, row, derivative=False, pairs=("Y11", "Y31", "Y33")):
         return total_mobility_rows(f, row, self.wheels, self.k11, self.k33, self.rail, pairs=pairs,
-                                   derivative=derivative)
+                                   derivative=derivative, panels=self.panels)
 
     def ab(self, f, row, derivative=False):
         """A, B of Eq. 11 (as ``loopgain.LoopGainOperator``) and, optionally, their frequency derivatives."""
@@ -282,6 +288,18 @@ def _merge(row, lo, hi):
     return row[start], lo[start], out_hi
 
 
+def _pieces(windows, width):
+    """The windows cut into equal panels no wider than ``width`` [Hz]: (row, lo, hi) sorted by (row, lo)."""
+    w_row, w_lo, w_hi = windows
+    k = np.maximum(1, np.ceil((w_hi - w_lo) / width)).astype(int)
+    wid = np.repeat(np.arange(w_row.size), k)
+    j = np.arange(wid.size) - np.repeat(np.cumsum(k) - k, k)
+    step = (w_hi - w_lo)[wid] / k[wid]
+    lo = w_lo[wid] + j * step
+    hi = np.where(j == k[wid] - 1, w_hi[wid], w_lo[wid] + (j + 1) * step)
+    return w_row[wid], lo, hi
+
+
 def _grid(n_rows, windows, features, f_min, f_max, base_step):
     """The refined method's grid points inside the windows: (frequency, window) sorted by (row, frequency)."""
     w_row, w_lo, w_hi = windows
@@ -335,9 +353,11 @@ def _newton(block: _Block, row, g, mu, lo, hi, x0, direction, tol, max_iter=60):
         with np.errstate(divide="ignore", invalid="ignore"):
             step = im / dim
         xn = x[k] - step
-        bad = ~np.isfinite(xn) | (xn <= a[k]) | (xn >= b[k])
+        # a converged step (below tol) is taken even where it rounds onto the bracket end x just became
+        small = np.isfinite(step) & (np.abs(step) < tol)
+        bad = ~small & (~np.isfinite(xn) | (xn <= a[k]) | (xn >= b[k]))
         xn = np.where(bad, 0.5 * (a[k] + b[k]), xn)
-        done = (np.abs(xn - x[k]) < tol) | (b[k] - a[k] < tol) | (im == 0)
+        done = small | (np.abs(xn - x[k]) < tol) | (b[k] - a[k] < tol) | (im == 0)
         dx = np.where(im == 0, 0.0, xn - x[k])
         root[k] = x[k] + dx
         A_r[k], B_r[k], dA_r[k], dB_r[k] = A + dA * dx, B + dB * dx, dA, dB
@@ -448,6 +468,8 @@ def _block_charts(block: _Block, labels, n, band, f_max, opt: KernelOptions) -> 
                  np.concatenate([wf[live] - half(wbw[live]), mf - half(mbw)]),
                  np.concatenate([wf[live] + half(wbw[live]), mf + half(mbw)]))
     f, prow, seg = _grid(R, win, [(wrow, wf, wbw), (mrow, mf, mbw)], opt.f_min, f_max, opt.base_step)
+    if opt.panel_width > 0:
+        block = replace(block, panels=build_panels(block.wheels, *_pieces(win, opt.panel_width)))
     A, B = block.ab(f, prow)
     br = ratio.grid_brackets(A, B, block.g, block.mu, screen=opt.screen, segment=seg, group=win[0])
     hp = ratio.hidden_pairs(f, A, B, block.g, block.mu, lambda x, j: block.ab(x, prow[j]), opt.screen,

@@ -1,0 +1,324 @@
+"""The wheel mobility of many rows (paper Eqs. 1-4) on frequency panels: near modes exactly, the rest as a smooth
+interpolant, so that a point costs O(modes near it) instead of O(all modes).
+
+The modal sum of Eqs. 1-3 is a sum of simple rational terms ``i omega psi_i psi_j / (2 m d+-)`` whose poles are the
+complex roots of ``d+- = w^2 - (omega +- n Omega)^2 + 2 i zeta w (omega +- n Omega) = 0``, i.e.
+``omega = i zeta w +- w sqrt(1 - zeta^2) -/+ n Omega`` (four per mode; Eq. 4).  On a panel ``[c - h, c + h]`` of
+one row the modes are split in two:
+
+* **near**: a mode with a pole closer than ``beta h`` to the panel centre (complex distance, in Hz) is summed
+  exactly at every point (:func:`workbench.physics.wheel.wheel_mobility_rows`' terms, restricted to those modes);
+* **far**: the sum of all other modes is analytic in a Bernstein ellipse of parameter
+  ``rho >= beta + sqrt(beta^2 - 1)`` (7.9 for ``beta = 4``) around the panel, so its Chebyshev interpolant of
+  degree ``n`` at the panel's Chebyshev points converges like ``rho^-n`` (Trefethen, *Approximation Theory and
+  Approximation Practice*, Thm. 8.2): with the defaults (``beta = 4``, ``n = 16``) the interpolation error is a
+  few 1e-15 of the far part's own size, below the rounding of the exact sum itself near a resonance (``w^2 - u^2``
+  loses ``log10(w / (2 |w - u|))`` digits).  The far parts of ``Y11``, ``Y31``, ``Y33`` and, on request, of their
+  frequency derivatives (fitted to the exact derivatives at the same points) are evaluated by Clenshaw's
+  recurrence.
+
+The rail and the contact springs are added by :func:`workbench.physics.assembly.total_mobility_rows` (``panels=``),
+which falls back to the exact sum for points outside every panel.  ``tests/physics/test_panel_rows.py`` checks
+the split against the exact sum where it is hardest (many modes, resonances at the panel edges, heavy damping).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ModelError
+from .wheel import WheelRows, _inverse_d_derivative
+
+__all__ = ["Panels", "build_panels", "wheel_mobility_panels", "BETA", "DEGREE"]
+
+BETA = 4.0          # near: a pole within BETA half-widths of the panel centre
+DEGREE = 16         # Chebyshev degree of the far part
+_NAMES = ("Y11", "Y31", "Y33")
+
+
+def mode_poles(wheels: WheelRows) -> np.ndarray:
+    """The four complex poles [Hz] of every mode of every row: roots of d+ and d- of Eq. 4, shape (R, M, 4)."""
+    w, z = np.asarray(wheels.omega, float), np.asarray(wheels.zeta, float)
+    sh = wheels._terms["shift"]
+    root = w * np.sqrt((1.0 - z * z).astype(complex))
+    u = 1j * z * w
+    p = np.stack([u + root - sh, u - root - sh, u + root + sh, u - root + sh], axis=-1)
+    return p / (2 * np.pi)
+
+
+def _sums(omega, r, t, slots, scale, names, derivative, chunk=2048):
+    """Eqs. 1 and 3 summed over the given slots of each point's row: ``slots`` (P, K) slot indices (or None: all M
+    slots; or the string "given": ``t`` holds the (P, K) slot constants of every point already), ``scale`` (P, K)
+    factors of the weights (or None).  Returns complex sums per name (and ``d`` + name)."""
+    P = omega.size
+    out = {k: np.empty(P, complex) for k in names}
+    if derivative:
+        out.update({"d" + k: np.empty(P, complex) for k in names})
+    wkey = {"Y11": "w11", "Y31": "w31", "Y33": "w33"}
+    for s in range(0, P, chunk):
+        sl = slice(s, s + chunk)
+        om, rr = omega[sl], r[sl]
+        if slots is None:
+            gather = lambda a: a[rr]                                   # noqa: E731
+        elif isinstance(slots, str):
+            gather = lambda a: a[sl]                                   # noqa: E731
+        else:
+            ss = slots[sl]
+            gather = lambda a: a[rr[:, None], ss]                      # noqa: E731
+        w2, zw, sh = gather(t["w2"]), gather(t["zw"]), gather(t["shift"])
+        inv = []
+        for sign in (1.0, -1.0):
+            u = om[:, None] + sign * sh
+            a = w2 - u * u
+            b = zw * u
+            q = 1.0 / (a * a + b * b)
+            inv.append((a * q, -b * q, u))
+        (pr, pi, pu), (mr, mi, mu) = inv
+        if derivative:
+            dp = _inverse_d_derivative(pr, pi, pu, zw)
+            dm = _inverse_d_derivative(mr, mi, mu, zw)
+        for k in names:
+            w = gather(t[wkey[k]])
+            if scale is not None:
+                w = w * scale[sl]
+            if k == "Y31":       # Eq. 3: w (1/d+ - 1/d-)
+                re = np.einsum("pm,pm->p", pr - mr, w)
+                im = np.einsum("pm,pm->p", pi - mi, w)
+                out[k][sl] = om * (re + 1j * im)
+                if derivative:
+                    dre = np.einsum("pm,pm->p", dp[0] - dm[0], w)
+                    dim = np.einsum("pm,pm->p", dp[1] - dm[1], w)
+                    out["d" + k][sl] = 2 * np.pi * ((re + 1j * im) + om * (dre + 1j * dim))
+            else:                # Eq. 1: i w (1/d+ + 1/d-)
+                re = np.einsum("pm,pm->p", pr + mr, w)
+                im = np.einsum("pm,pm->p", pi + mi, w)
+                out[k][sl] = 1j * om * (re + 1j * im)
+                if derivative:
+                    dre = np.einsum("pm,pm->p", dp[0] + dm[0], w)
+                    dim = np.einsum("pm,pm->p", dp[1] + dm[1], w)
+                    out["d" + k][sl] = 2j * np.pi * ((re + 1j * im) + om * (dre + 1j * dim))
+    return out
+
+
+def _chebyshev_points(degree):
+    theta = np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1)
+    return np.cos(theta), np.cos(np.outer(np.arange(degree + 1), theta)) * (2.0 / (degree + 1))
+
+
+@dataclass(frozen=True, eq=False)
+class Panels:
+    """Frequency panels of many rows with their near modes and the Chebyshev coefficients of the far part.
+
+    Parameters
+    ----------
+    wheels : WheelRows
+        The R modal models.
+    row : numpy.ndarray
+        Row of each panel (Np,), panels sorted by (row, lo) and disjoint within a row (they may touch).
+    lo, hi : numpy.ndarray
+        Panel ends [Hz] (Np,).
+    near : numpy.ndarray
+        (Np, K) slot indices of the near modes (padded).
+    near_ok : numpy.ndarray
+        (Np, K) float: 1 for a near mode, 0 for padding.
+    coef : numpy.ndarray
+        (Np, n + 1, 6) Chebyshev coefficients of the far part of Y11, Y31, Y33 (real, imaginary parts) [m/(N s)].
+    """
+
+    wheels: WheelRows
+    row: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    near: np.ndarray
+    near_ok: np.ndarray
+    coef: np.ndarray
+    _far: np.ndarray = field(repr=False, default=None)
+    _cache: dict = field(repr=False, default_factory=dict)
+
+    @property
+    def _near_terms(self) -> dict:
+        """The slot constants of Eqs. 1-4 of every panel's near modes, (Np, K) each (padding: weight 0)."""
+        if "near" not in self._cache:
+            t = self.wheels._terms
+            r = self.row[:, None]
+            terms = {k: t[k][r, self.near] for k in ("w2", "zw", "shift")}
+            terms.update({k: t[k][r, self.near] * self.near_ok for k in ("w11", "w31", "w33")})
+            self._cache["near"] = terms
+        return self._cache["near"]
+
+    @property
+    def size(self) -> int:
+        """Number of panels."""
+        return int(self.row.size)
+
+    def locate(self, frequency, row) -> np.ndarray:
+        """The panel of each point (index, -1 outside every panel).
+
+        Parameters
+        ----------
+        frequency : array_like
+            Frequencies [Hz] (P,).
+        row : array_like of int
+            Rows (P,).
+
+        Returns
+        -------
+        numpy.ndarray
+            (P,) panel indices or -1.
+        """
+        f = np.asarray(frequency, float).ravel()
+        r = np.asarray(row, np.intp).ravel()
+        if self.size == 0 or f.size == 0:
+            return np.full(f.size, -1, np.intp)
+        big = 2.0 * float(max(np.max(np.abs(self.hi)), np.max(np.abs(f)))) + 10.0
+        key = self.row * big + self.lo
+        j = np.searchsorted(key, r * big + f, side="right") - 1
+        jc = np.clip(j, 0, None)
+        ok = (j >= 0) & (self.row[jc] == r) & (f <= self.hi[jc]) & (f >= self.lo[jc])
+        return np.where(ok, jc, -1)
+
+    def derivative_coef(self, pid) -> np.ndarray:
+        """Chebyshev coefficients of the far part's frequency derivatives (dY11, dY31, dY33) [m/(N s Hz)], fitted on
+        first use for the panels ``pid`` (cached).
+
+        Parameters
+        ----------
+        pid : array_like of int
+            Panel indices.
+
+        Returns
+        -------
+        numpy.ndarray
+            (Np, n + 1, 6), valid for the panels asked for so far.
+        """
+        d = self._cache.get("dcoef")
+        if d is None:
+            d = np.full_like(self.coef, np.nan)
+            self._cache["dcoef"] = d
+            self._cache["have"] = np.zeros(self.size, bool)
+        have = self._cache["have"]
+        need = np.unique(np.asarray(pid, np.intp))
+        need = need[~have[need]]
+        if need.size:
+            _, vals = _far_values(self.wheels, self.row[need], self.lo[need], self.hi[need], self._far[need],
+                                  self.coef.shape[1] - 1, derivative=True)
+            d[need] = vals
+            have[need] = True
+        return d
+
+
+def _far_values(wheels, row, lo, hi, far, degree, derivative=False):
+    """Chebyshev coefficients (Np, n + 1, 6) of the far sums (or of their derivatives) on the panels."""
+    x, T = _chebyshev_points(degree)
+    c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    f = (c[:, None] + h[:, None] * x[None, :]).ravel()
+    r = np.repeat(row, x.size)
+    scale = np.repeat(far, x.size, axis=0)
+    s = _sums(2 * np.pi * f, r, wheels._terms, None, scale, _NAMES, derivative)
+    keys = ["d" + k for k in _NAMES] if derivative else list(_NAMES)
+    v = np.stack([part(s[k]) for k in keys for part in (np.real, np.imag)], axis=-1)
+    v = v.reshape(row.size, x.size, 6)
+    coef = np.einsum("kj,pjs->pks", T, v)
+    coef[:, 0] *= 0.5
+    return x, coef
+
+
+def build_panels(wheels: WheelRows, row, lo, hi, *, beta: float = BETA, degree: int = DEGREE) -> Panels:
+    """Panels of many rows: near modes and the Chebyshev interpolant of the far part (module doc).
+
+    Parameters
+    ----------
+    wheels : WheelRows
+        The R modal models.
+    row : array_like of int
+        Row of each panel (Np,), sorted by (row, lo), disjoint within a row.
+    lo, hi : array_like
+        Panel ends [Hz] (Np,), lo < hi.
+    beta : float
+        A mode is near if one of its poles is closer than ``beta`` half-widths to the panel centre.
+    degree : int
+        Chebyshev degree of the far part.
+
+    Returns
+    -------
+    Panels
+        The panels.
+    """
+    row = np.asarray(row, np.intp).ravel()
+    lo, hi = np.asarray(lo, float).ravel(), np.asarray(hi, float).ravel()
+    if np.any(hi <= lo) or beta <= 1.0 or degree < 2:
+        raise ModelError("panels", "need lo < hi, beta > 1 and degree >= 2")
+    c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    on = np.asarray(wheels.active, bool)[row]
+    if row.size:
+        dist = np.abs(mode_poles(wheels)[row] - c[:, None, None]).min(axis=-1)
+        near = on & (dist < beta * h[:, None])
+    else:
+        near = np.zeros((0, on.shape[1] if on.ndim == 2 else 0), bool)
+    k = max(1, int(near.sum(axis=1).max(initial=0)))
+    idx = np.argsort(~near, axis=1, kind="stable")[:, :k]
+    ok = np.take_along_axis(near, idx, axis=1).astype(float)
+    far = (~near).astype(float)
+    _, coef = _far_values(wheels, row, lo, hi, far, degree)
+    return Panels(wheels, row, lo, hi, idx, ok, coef, far)
+
+
+def _chebyshev(coef, pid, t, chunk=4096):
+    """Chebyshev series (coefficients ``coef[pid]``, (P, n + 1, S)) at t in [-1, 1] (P,): (P, S), from the
+    polynomials T_k(t) (three-term recurrence) and one contraction per block of points."""
+    n = coef.shape[1] - 1
+    out = np.empty((t.size, coef.shape[2]))
+    for s in range(0, t.size, chunk):
+        sl = slice(s, s + chunk)
+        x = t[sl]
+        T = np.empty((n + 1, x.size))
+        T[0] = 1.0
+        T[1] = x
+        for k in range(2, n + 1):
+            T[k] = 2.0 * x * T[k - 1] - T[k - 2]
+        out[sl] = np.einsum("kp,pks->ps", T, coef[pid[sl]])
+    return out
+
+
+def wheel_mobility_panels(panels: Panels, frequency, row, pid, *, pairs=_NAMES, derivative: bool = False) -> dict:
+    """The wheel's Eq. 11 pairs at points inside panels: near modes exactly plus the far part's interpolant (module
+    doc); the same quantities as :func:`workbench.physics.wheel.wheel_mobility_rows`.
+
+    Parameters
+    ----------
+    panels : Panels
+        The panels.
+    frequency : array_like
+        Frequencies [Hz] (P,), each inside its panel.
+    row : array_like of int
+        Rows (P,).
+    pid : array_like of int
+        Panel of each point (P,) (:meth:`Panels.locate`).
+    pairs : sequence of str
+        Which of ``Y11``, ``Y31``, ``Y33``.
+    derivative : bool
+        Also the frequency derivatives [m/(N s Hz)].
+
+    Returns
+    -------
+    dict
+        Pair name -> complex array (P,) [m/(N s)] (and ``d`` + name).
+    """
+    f = np.asarray(frequency, float).ravel()
+    r = np.asarray(row, np.intp).ravel()
+    pid = np.asarray(pid, np.intp).ravel()
+    names = [k for k in _NAMES if k in pairs]
+    near = {k: v[pid] for k, v in panels._near_terms.items()}
+    out = _sums(2 * np.pi * f, r, near, "given", None, names, derivative)
+    lo, hi = panels.lo[pid], panels.hi[pid]
+    t = (f - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
+    far = _chebyshev(panels.coef, pid, t)
+    col = {k: 2 * i for i, k in enumerate(_NAMES)}
+    for k in names:
+        out[k] = out[k] + (far[:, col[k]] + 1j * far[:, col[k] + 1])
+    if derivative:
+        dfar = _chebyshev(panels.derivative_coef(pid), pid, t)
+        for k in names:
+            out["d" + k] = out["d" + k] + (dfar[:, col[k]] + 1j * dfar[:, col[k] + 1])
+    return out
