@@ -198,8 +198,9 @@ class Panels:
             self._cache["dcoef"] = d
             self._cache["have"] = np.zeros(self.size, bool)
         have = self._cache["have"]
-        need = np.unique(np.asarray(pid, np.intp))
-        need = need[~have[need]]
+        need = np.zeros(self.size, bool)
+        need[np.asarray(pid, np.intp)] = True
+        need = np.flatnonzero(need & ~have)
         if need.size:
             _, vals = _far_values(self.wheels, self.row[need], self.lo[need], self.hi[need], self._far[need],
                                   self.coef.shape[1] - 1, derivative=True)

@@ -422,26 +422,65 @@ def _roots(block: _Block, row, g, mu, lo, hi, x0, direction, branch, angle, opt:
     return root, A, B
 
 
-def _attribute(block: _Block, n, f, row, g, mu):
-    """``features.attribute`` at (frequency, row) points with per-point g, mu: (mode index, wave index, share)."""
+def _attribute(block: _Block, n, f, row, g, mu, chunk: int = 4096):
+    """``features.attribute`` at (frequency, row) points with per-point g, mu: (mode index, wave index, share).
+
+    The rule of :func:`workbench.squeal.features.attribution_choice` (the largest first-order change of H among the
+    travelling waves and the standing modes; share = its part of the summed changes) on the magnitudes of the
+    first-order changes, formed in real arithmetic per slot and wave:
+    ``|dH_k+-| = omega |1/d+-| |dH/dY11 w11 + dH/dY33 w33 -/+ i (dH/dY31 - dH/dY13) w31|`` (Eqs. 1-3), the standing
+    modes (n = 0) as the magnitude of the sum of their two halves."""
     y = block.mobility(f, row, pairs=("Y31", "Y33"))
     y31, y33 = y["Y31"], y["Y33"]
     y13 = -y31
-    grad = {"Y11": -g, "Y13": g * y31 / y33, "Y31": (g * y13 - mu) / y33, "Y33": (mu - g * y13) * y31 / y33**2}
-    # sum_pq dH/dY_pq Y_pq,k of the terms of Eqs. 1-3 (wheel_contributions_rows), formed per slot and wave:
-    # i omega / d * [dH/dY11 w11 + dH/dY33 w33 + (-/+ i) (dH/dY31 - dH/dY13) w31]
+    g11 = -g                                                   # dH/dY11 (real)
+    g13 = g * y31 / y33
+    g31 = (g * y13 - mu) / y33
+    g33 = (mu - g * y13) * y31 / y33**2
+    kk = g31 - g13
     t = block.wheels._terms
-    (pr, pi, *_), (mr, mi, *_) = _inverse_d_rows(2 * np.pi * f, row, t)
-    iw = 2j * np.pi * f[:, None]
-    sym = grad["Y11"][:, None] * t["w11"][row] + grad["Y33"][:, None] * t["w33"][row]
-    skew = (grad["Y31"] - grad["Y13"])[:, None] * t["w31"][row]
-    dh = np.stack([iw * (pr + 1j * pi) * (sym - 1j * skew), iw * (mr + 1j * mi) * (sym + 1j * skew)], axis=-1)
-    standing = (np.asarray(n) == 0)
-
-    def point():
-        con = wheel_contributions_rows(f, row, block.wheels)
-        return np.moveaxis(sum(np.abs(con[k]) for k in ("Y11", "Y22", "Y33")), 0, -1)
-    return attribution_choice(np.moveaxis(dh, 0, -1), standing, point)
+    standing = np.asarray(n) == 0
+    st = np.flatnonzero(standing)
+    m = standing.size
+    best = np.empty(f.size, np.intp)
+    share = np.empty(f.size)
+    none_all = np.zeros(f.size, bool)
+    for s in range(0, f.size, chunk):
+        sl = slice(s, s + chunk)
+        r, om = row[sl], 2 * np.pi * f[sl]
+        w11, w31, w33 = t["w11"][r], t["w31"][r], t["w33"][r]
+        s_re = g11[sl, None] * w11 + g33.real[sl, None] * w33
+        s_im = g33.imag[sl, None] * w33
+        k_re, k_im = kk.real[sl, None] * w31, kk.imag[sl, None] * w31
+        w2, zw, sh = t["w2"][r], t["zw"][r], t["shift"][r]
+        cand = np.zeros((om.size, 3 * m))
+        for j, sign in enumerate((1.0, -1.0)):
+            u = om[:, None] + sign * sh
+            a = w2 - u * u
+            b = zw * u
+            mag = np.hypot(s_re + sign * k_im, s_im - sign * k_re)
+            cand[:, j * m:(j + 1) * m] = om[:, None] * mag / np.sqrt(a * a + b * b)
+        if st.size:                                            # standing modes: |dH+ + dH-| of the two halves
+            cand[:, st] = 0.0
+            cand[:, m + st] = 0.0
+            (pr, pi, *_), (mr, mi, *_) = _inverse_d_rows(om, r, {k: t[k][:, st] for k in ("w2", "zw", "shift")})
+            sym = s_re[:, st] + 1j * s_im[:, st]
+            skew = k_re[:, st] + 1j * k_im[:, st]
+            z = (pr + 1j * pi) * (sym - 1j * skew) + (mr + 1j * mi) * (sym + 1j * skew)
+            cand[:, 2 * m + st] = om[:, None] * np.abs(z)
+        none = ~(cand.max(axis=1) > 0)
+        k = np.argmax(cand, axis=1)
+        best[sl] = k
+        share[sl] = cand[np.arange(om.size), k] / np.maximum(cand.sum(axis=1), np.finfo(float).tiny)
+        none_all[sl] = none
+    mode, wave = best % m, best // m
+    if none_all.any():                   # H independent of every wheel mode at first order: point mobilities
+        q = np.flatnonzero(none_all)
+        con = wheel_contributions_rows(f[q], row[q], block.wheels)
+        dh = np.zeros((m, 2, q.size), complex)
+        mode[q], wave[q], share[q] = attribution_choice(
+            dh, standing, lambda: np.moveaxis(sum(np.abs(con[k]) for k in ("Y11", "Y22", "Y33")), 0, -1))
+    return mode, wave, share
 
 
 # ----------------------------------------------------------------------------------------------- driver
@@ -516,13 +555,19 @@ def _block_charts(block: _Block, labels, n, band, f_max, opt: KernelOptions) -> 
         rr, cc = row[first], c[first]
         out["gain"][k, rr, cc], out["freq"][k, rr, cc] = gain[first], root[first]
         dominant.append((k, first))
-    idx = np.unique(np.concatenate([d for _, d in dominant]))
+    idx = _unique(np.concatenate([d for _, d in dominant]))
     mode, wave, share = _attribute(block, n, root[idx], row[idx], gg[idx], mm[idx])
     for k, first in dominant:
         p = np.searchsorted(idx, first)
         out["label"][k, row[first], c[first]] = wave[p] * len(labels) + mode[p]
         out["share"][k, row[first], c[first]] = share[p]
     return out
+
+
+def _unique(x):
+    """Sorted distinct values (``np.unique`` by sorting: its hashing path is slow on large integer arrays)."""
+    x = np.sort(np.asarray(x).ravel())
+    return x[np.concatenate([[True], x[1:] != x[:-1]])] if x.size else x
 
 
 _RAIL: dict = {}

@@ -211,7 +211,8 @@ def grid_brackets(A, B, g, mu, screen: float = 1.0, segment=None, group=None) ->
     cand_c = np.concatenate([c[~miss]] + extra_c)
     cand_g = np.concatenate([cand_g[~miss]] + extra_g)
     cand_i = np.concatenate([cand_i[~miss]] + extra_i)
-    key2 = np.unique((cand_g.astype(np.int64) * g.shape[1] + cand_c) * n + cand_i)
+    key2 = np.sort((cand_g.astype(np.int64) * g.shape[1] + cand_c) * n + cand_i)
+    key2 = key2[np.concatenate([[True], key2[1:] != key2[:-1]])]          # np.unique, by sorting (faster)
     cand_i = (key2 % n).astype(np.intp)
     gc = key2 // n
     cand_c = (gc % g.shape[1]).astype(np.intp)
