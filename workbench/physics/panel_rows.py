@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import ModelError
 from .wheel import WheelRows, _inverse_d_derivative
 
-__all__ = ["Panels", "build_panels", "wheel_mobility_panels", "BETA", "DEGREE"]
+__all__ = ["Panels", "build_panels", "wheel_mobility_panels", "mode_poles", "BETA", "DEGREE"]
 
 BETA = 4.0          # near: a pole within BETA half-widths of the panel centre
 DEGREE = 16         # Chebyshev degree of the far part
@@ -138,13 +138,14 @@ class Panels:
 
     @property
     def _near_terms(self) -> dict:
-        """The slot constants of Eqs. 1-4 of every panel's near modes, (Np, K) each (padding: weight 0)."""
+        """The slot constants of Eqs. 1-4 of every panel's near modes (w^2, 2 zeta w, n Omega, w11, w31, w33),
+        (Np, K, 6) (padding: weight 0)."""
         if "near" not in self._cache:
             t = self.wheels._terms
             r = self.row[:, None]
-            terms = {k: t[k][r, self.near] for k in ("w2", "zw", "shift")}
-            terms.update({k: t[k][r, self.near] * self.near_ok for k in ("w11", "w31", "w33")})
-            self._cache["near"] = terms
+            terms = [t[k][r, self.near] for k in ("w2", "zw", "shift")]
+            terms += [t[k][r, self.near] * self.near_ok for k in ("w11", "w31", "w33")]
+            self._cache["near"] = np.stack(terms, axis=-1)               # (Np, K, 6)
         return self._cache["near"]
 
     @property
@@ -310,16 +311,18 @@ def wheel_mobility_panels(panels: Panels, frequency, row, pid, *, pairs=_NAMES, 
     r = np.asarray(row, np.intp).ravel()
     pid = np.asarray(pid, np.intp).ravel()
     names = [k for k in _NAMES if k in pairs]
-    near = {k: v[pid] for k, v in panels._near_terms.items()}
+    g = panels._near_terms[pid]
+    near = {k: g[..., i] for i, k in enumerate(("w2", "zw", "shift", "w11", "w31", "w33"))}
     out = _sums(2 * np.pi * f, r, near, "given", None, names, derivative)
     lo, hi = panels.lo[pid], panels.hi[pid]
     t = (f - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
-    far = _chebyshev(panels.coef, pid, t)
-    col = {k: 2 * i for i, k in enumerate(_NAMES)}
-    for k in names:
-        out[k] = out[k] + (far[:, col[k]] + 1j * far[:, col[k] + 1])
+    cols = np.concatenate([[2 * _NAMES.index(k), 2 * _NAMES.index(k) + 1] for k in names])
+    sub = slice(cols[0], cols[-1] + 1) if np.array_equal(cols, np.arange(cols[0], cols[-1] + 1)) else cols
+    far = _chebyshev(panels.coef[:, :, sub], pid, t)
+    for i, k in enumerate(names):
+        out[k] = out[k] + (far[:, 2 * i] + 1j * far[:, 2 * i + 1])
     if derivative:
-        dfar = _chebyshev(panels.derivative_coef(pid), pid, t)
-        for k in names:
-            out["d" + k] = out["d" + k] + (dfar[:, col[k]] + 1j * dfar[:, col[k] + 1])
+        dfar = _chebyshev(panels.derivative_coef(pid)[:, :, sub], pid, t)
+        for i, k in enumerate(names):
+            out["d" + k] = out["d" + k] + (dfar[:, 2 * i] + 1j * dfar[:, 2 * i + 1])
     return out

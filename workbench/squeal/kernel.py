@@ -97,8 +97,8 @@ class KernelOptions:
     tol_interp : float
         An interpolated root whose Newton step exceeds it [Hz] is refined from its bracket instead.
     panel_width : float
-        Width [Hz] of the panels of the near/far split of the modal sum (:mod:`workbench.physics.panel_rows`) in
-        the windows (grid, brackets, roots, attribution); 0: the exact sum everywhere.
+        Width [Hz] of the equal panels of ``[f_min, f_max]`` on which every mobility of the kernel is the near/far
+        split of the modal sum (:mod:`workbench.physics.panel_rows`); 0: the exact sum everywhere.
     """
 
     f_min: float = 0.1
@@ -115,7 +115,7 @@ class KernelOptions:
     screen_creepages: int = 41
     nodes: int = 41
     tol_interp: float = 1e-5
-    panel_width: float = 40.0
+    panel_width: float = 100.0
 
 
 # ----------------------------------------------------------------------------------------------- creep factors
@@ -286,18 +286,6 @@ def _merge(row, lo, hi):
     out_hi = np.full(wid[-1] + 1, -np.inf)
     np.maximum.at(out_hi, wid, hi)
     return row[start], lo[start], out_hi
-
-
-def _pieces(windows, width):
-    """The windows cut into equal panels no wider than ``width`` [Hz]: (row, lo, hi) sorted by (row, lo)."""
-    w_row, w_lo, w_hi = windows
-    k = np.maximum(1, np.ceil((w_hi - w_lo) / width)).astype(int)
-    wid = np.repeat(np.arange(w_row.size), k)
-    j = np.arange(wid.size) - np.repeat(np.cumsum(k) - k, k)
-    step = (w_hi - w_lo)[wid] / k[wid]
-    lo = w_lo[wid] + j * step
-    hi = np.where(j == k[wid] - 1, w_hi[wid], w_lo[wid] + (j + 1) * step)
-    return w_row[wid], lo, hi
 
 
 def _grid(n_rows, windows, features, f_min, f_max, base_step):
@@ -491,6 +479,10 @@ def _block_charts(block: _Block, labels, n, band, f_max, opt: KernelOptions) -> 
     wrow, wmode, wwave, wf, wbw = _waves(block.wheels, opt.f_min, f_max)
     if wf.size == 0:
         return out
+    if opt.panel_width > 0:           # the near/far split of the modal sum on equal panels of the whole band
+        edges = np.linspace(opt.f_min, f_max, max(1, int(np.ceil((f_max - opt.f_min) / opt.panel_width))) + 1)
+        block = replace(block, panels=build_panels(block.wheels, np.repeat(np.arange(R), edges.size - 1),
+                                                   np.tile(edges[:-1], R), np.tile(edges[1:], R)))
     cells = _cells(R, wrow, wf, wbw, opt.f_min, f_max)
     crow, clo, chi, cbw, wave_cell = cells
     mrow, mf, mcell = _minima(block, crow, clo, chi, opt.tol_minimum)
@@ -507,8 +499,6 @@ def _block_charts(block: _Block, labels, n, band, f_max, opt: KernelOptions) -> 
                  np.concatenate([wf[live] - half(wbw[live]), mf - half(mbw)]),
                  np.concatenate([wf[live] + half(wbw[live]), mf + half(mbw)]))
     f, prow, seg = _grid(R, win, [(wrow, wf, wbw), (mrow, mf, mbw)], opt.f_min, f_max, opt.base_step)
-    if opt.panel_width > 0:
-        block = replace(block, panels=build_panels(block.wheels, *_pieces(win, opt.panel_width)))
     A, B = block.ab(f, prow)
     br = ratio.grid_brackets(A, B, block.g, block.mu, screen=opt.screen, segment=seg, group=win[0])
     hp = ratio.hidden_pairs(f, A, B, block.g, block.mu, lambda x, j: block.ab(x, prow[j]), opt.screen,
