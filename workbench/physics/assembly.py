@@ -172,7 +172,7 @@ class RailTable:
         c = np.stack([s11.c, s33.c], axis=-1)                 # (4, N - 1, 2) complex
         return f, np.ascontiguousarray(np.moveaxis(c, 1, 0)).view(float).reshape(f.size - 1, 4, 4)
 
-    def __call__(self, frequency, derivative: bool = False) -> dict:
+    def __call__(self, frequency, derivative: bool = False, pairs=("Y11", "Y33")) -> dict:
         """The rail's point mobilities at some frequencies.
 
         Parameters
@@ -181,6 +181,8 @@ class RailTable:
             Frequencies [Hz] within the table.
         derivative : bool
             Also the derivatives ``dY11``, ``dY33`` [m/(N s Hz)].
+        pairs : sequence of str
+            Which of ``Y11``, ``Y33``.
 
         Returns
         -------
@@ -193,12 +195,14 @@ class RailTable:
         f = f.ravel()
         i = np.clip(np.floor((f - x[0]) / self.step).astype(np.intp), 0, x.size - 2)
         s = (f - x[i])[:, None]
-        ci = c[i]                                           # (P, 4 powers, [Re Y11, Im Y11, Re Y33, Im Y33])
+        names = [k for k in ("Y11", "Y33") if k in pairs]
+        cols = slice(0, 4) if len(names) == 2 else (slice(0, 2) if names == ["Y11"] else slice(2, 4))
+        ci = c[i, :, cols]                                  # (P, 4 powers, [Re Y11, Im Y11, Re Y33, Im Y33])
         v = ((ci[:, 0] * s + ci[:, 1]) * s + ci[:, 2]) * s + ci[:, 3]
-        out = {"Y11": (v[:, 0] + 1j * v[:, 1]).reshape(shape), "Y33": (v[:, 2] + 1j * v[:, 3]).reshape(shape)}
+        out = {k: (v[:, 2 * j] + 1j * v[:, 2 * j + 1]).reshape(shape) for j, k in enumerate(names)}
         if derivative:
             d = (3.0 * ci[:, 0] * s + 2.0 * ci[:, 1]) * s + ci[:, 2]
-            out.update(dY11=(d[:, 0] + 1j * d[:, 1]).reshape(shape), dY33=(d[:, 2] + 1j * d[:, 3]).reshape(shape))
+            out.update({"d" + k: (d[:, 2 * j] + 1j * d[:, 2 * j + 1]).reshape(shape) for j, k in enumerate(names)})
         return out
 
 
@@ -240,7 +244,7 @@ def total_mobility_rows(frequency, row, wheels: WheelRows, k11, k33, rail: RailT
         y = wheel_mobility_rows(f, row, wheels, pairs=pairs, derivative=derivative)
     else:
         y = _wheel_on_panels(f, row, wheels, panels, pairs, derivative)
-    yr = rail(f, derivative=derivative) if ("Y11" in pairs or "Y33" in pairs) else {}
+    yr = rail(f, derivative=derivative, pairs=pairs) if ("Y11" in pairs or "Y33" in pairs) else {}
     for name, k in (("Y11", k11), ("Y33", k33)):
         if name in pairs:
             inv_k = 1.0 / np.asarray(k, float)[row]
