@@ -50,7 +50,7 @@ def mode_poles(wheels: WheelRows) -> np.ndarray:
 def _sums(omega, r, t, slots, scale, names, derivative, chunk=2048):
     """Eqs. 1 and 3 summed over the given slots of each point's row: ``slots`` (P, K) slot indices (or None: all M
     slots; or the string "given": ``t`` holds the (P, K) slot constants of every point already), ``scale`` (P, K)
-    factors of the weights (or None).  Returns complex sums per name (and ``d`` + name)."""
+    factors of the weights, or (per-panel factors, panel of each point), or None.  Returns complex sums per name (and ``d`` + name)."""
     P = omega.size
     out = {k: np.empty(P, complex) for k in names}
     if derivative:
@@ -78,10 +78,14 @@ def _sums(omega, r, t, slots, scale, names, derivative, chunk=2048):
         if derivative:
             dp = _inverse_d_derivative(pr, pi, pu, zw)
             dm = _inverse_d_derivative(mr, mi, mu, zw)
+        if isinstance(scale, tuple):                  # (per-panel factors (Np, M), panel of each point (P,))
+            sc = scale[0][scale[1][sl]]
+        else:
+            sc = None if scale is None else scale[sl]
         for k in names:
             w = gather(t[wkey[k]])
-            if scale is not None:
-                w = w * scale[sl]
+            if sc is not None:
+                w = w * sc
             if k == "Y31":       # Eq. 3: w (1/d+ - 1/d-)
                 re = np.einsum("pm,pm->p", pr - mr, w)
                 im = np.einsum("pm,pm->p", pi - mi, w)
@@ -216,8 +220,8 @@ def _far_values(wheels, row, lo, hi, far, degree, derivative=False):
     c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
     f = (c[:, None] + h[:, None] * x[None, :]).ravel()
     r = np.repeat(row, x.size)
-    scale = np.repeat(far, x.size, axis=0)
-    s = _sums(2 * np.pi * f, r, wheels._terms, None, scale, _NAMES, derivative)
+    s = _sums(2 * np.pi * f, r, wheels._terms, None, (far, np.repeat(np.arange(row.size), x.size)), _NAMES,
+              derivative)
     keys = ["d" + k for k in _NAMES] if derivative else list(_NAMES)
     v = np.stack([part(s[k]) for k in keys for part in (np.real, np.imag)], axis=-1)
     v = v.reshape(row.size, x.size, 6)

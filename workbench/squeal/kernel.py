@@ -7,7 +7,11 @@ the same attribution rule -- but for all rows together and only where an instabi
 
 1. **Mobilities of all rows at once** (:func:`workbench.physics.assembly.total_mobility_rows`): Eqs. 1-4 summed in
    real arithmetic over blocks of points that each carry their row (modal model, rotation, contact springs), the
-   rail of the shared track from a spline table; only the pairs Eq. 11 uses (Y11, Y31 = -Y13, Y33).
+   rail of the shared track from a spline table; only the pairs Eq. 11 uses (Y11, Y31 = -Y13, Y33).  The band is
+   cut into equal panels (``panel_width``) and on each the modal sum is split (:mod:`workbench.physics.panel_rows`):
+   the modes with a pole near the panel exactly, the rest as a Chebyshev interpolant fitted once per panel, so that
+   a point costs O(near modes), not O(all modes), and the cost grows linearly with the number of modes; the split
+   agrees with the exact sum to the rounding of the exact sum itself (``tests/physics/test_panel_rows.py``).
 2. **Where an instability can be** (the screen).  The contact-coupled resonances of every row (minima of |Y33|
    between consecutive wave resonances ``f_m -/+ n Omega / 2 pi``, by the golden-section search of
    ``features.y33_minima``, on Y33 alone).  Near a wave resonance the mobility is a slowly varying background plus
@@ -30,13 +34,15 @@ the same attribution rule -- but for all rows together and only where an instabi
 5. **Roots only where they can matter.**  The interpolated Re H of a bracket is within a few per cent of Re H at
    its root on the refined grid; only brackets whose estimate (with a margin) can exceed 1 and the best other
    estimate of their creepage (overall, and within the squeal band) are refined, by a safeguarded Newton
-   iteration on the analytic Im H (derivatives of Eqs. 1-4 in closed form) inside the bracket, to ``tol``.  The
+   iteration on the analytic Im H (derivatives of Eqs. 1-4 in closed form) inside the bracket, to ``tol`` (a step
+   below ``tol`` ends the iteration even where it rounds onto the bracket's end).  The
    crossings of one branch of the angle curve for different creepages lie on one monotone piece of it: Newton runs
    at up to ``nodes`` of them per branch (all, up to that many creepages); the others start from cubic Hermite
    interpolation along the branch (root against the crossing's angle, slope from the analytic derivatives) and
    take one Newton step on the analytic H (a root that moves more than ``tol_interp`` is refined in full).
 6. **Attribution** of the dominant crossings by the one rule of ``features.attribute``
-   (:func:`workbench.squeal.features.attribution_choice` on the first-order changes of H per mode and wave).
+   (:func:`workbench.squeal.features.attribution_choice`: the largest first-order change of H per mode and wave),
+   from the magnitudes of those changes formed in real arithmetic.
 
 The reference for every number is the refined method; ``tests/squeal/test_kernel.py`` compares the two over
 random rows across the declared input ranges.
