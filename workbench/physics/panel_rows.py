@@ -50,7 +50,8 @@ def mode_poles(wheels: WheelRows) -> np.ndarray:
 def _sums(omega, r, t, slots, scale, names, derivative, chunk=2048):
     """Eqs. 1 and 3 summed over the given slots of each point's row: ``slots`` (P, K) slot indices (or None: all M
     slots; or the string "given": ``t`` holds the (P, K) slot constants of every point already), ``scale`` (P, K)
-    factors of the weights, or (per-panel factors, panel of each point), or None.  Returns complex sums per name (and ``d`` + name)."""
+    factors of the weights, or (per-panel factors, panel of each point), or None.  Returns complex sums per name
+    (and ``d`` + name)."""
     P = omega.size
     out = {k: np.empty(P, complex) for k in names}
     if derivative:
