@@ -38,7 +38,18 @@ _NAMES = ("Y11", "Y31", "Y33")
 
 
 def mode_poles(wheels: WheelRows) -> np.ndarray:
-    """The four complex poles [Hz] of every mode of every row: roots of d+ and d- of Eq. 4, shape (R, M, 4)."""
+    """The four complex poles of every mode of every row: the roots in frequency of d+ and d- of Eq. 4.
+
+    Parameters
+    ----------
+    wheels : WheelRows
+        The R modal models.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex (R, M, 4) [Hz]: ``(i zeta w +- w sqrt(1 - zeta^2) -/+ n Omega) / 2 pi`` (d+ roots, then d-).
+    """
     w, z = np.asarray(wheels.omega, float), np.asarray(wheels.zeta, float)
     sh = wheels._terms["shift"]
     root = w * np.sqrt((1.0 - z * z).astype(complex))
