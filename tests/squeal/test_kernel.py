@@ -146,3 +146,48 @@ def test_fast_equals_reference_quick():
     """A few rows in the fast loop (the full comparison is slow)."""
     stats = _compare(random_rows(3, seed=5), PRIOR[::4])
     assert stats["tie"] + stats["missed"] == 0
+
+
+def dense_edge_rows(n, seed, copies=4):
+    """SYNTHETIC rows where the panels' far part is hardest: every mode ``copies`` times (copy j 3.7 j Hz up, mass
+    x copies: clusters of near modes) and one copy of every fifth mode moved next to the squeal band's ends and the
+    highest frequency (500 Hz, 6000 Hz) and a panel end (multiples of the 100 Hz panels)."""
+    b = random_rows(n, seed)
+    rng = np.random.default_rng(seed)
+    rep = lambda a: np.concatenate([a] * copies, axis=1)  # noqa: E731
+    labels = [lab if j == 0 else f"{lab.partition('#')[0]}#{10 * j + int(lab.partition('#')[2] or 1)}"
+              for j in range(copies) for lab in b.labels]
+    f = rep(b.frequency) + np.concatenate([np.full(len(b.labels), 3.7 * j) for j in range(copies)])
+    m = len(b.labels)
+    edges = np.array([499.0, 501.5, 5998.0, 5999.5, 1000.1, 2500.05, 4199.9])
+    moved = np.arange(m, 2 * m, 5)
+    f[:, moved] = edges[np.arange(moved.size) % edges.size] * (1 + rng.uniform(-1e-4, 1e-4, (n, moved.size)))
+    return ChartBatch(labels=labels, n=np.concatenate([b.n] * copies), frequency=f, damping_ratio=rep(b.damping_ratio),
+                      modal_mass=rep(b.modal_mass) * copies, psi=rep(b.psi), speed=b.speed, radius=b.radius,
+                      contact=b.contact, creep=b.creep, track=b.track, active=rep(b.active))
+
+
+def test_panels_equal_the_exact_modal_sum_at_their_worst():
+    """The kernel on its panels (near modes exact, the far ones interpolated: physics.panel_rows) against the same
+    kernel on the exact modal sum (panel_width=0), with dense clusters of modes and modes at the band ends and the
+    panel ends: the same dominant modes and shares, frequencies and loop gains equal to the rounding of the sum."""
+    from workbench.squeal.kernel import KernelOptions
+    batch = dense_edge_rows(6, seed=21)
+    lam = np.linspace(0.003, 0.015, 61)
+    a = batch_charts(batch, lam)
+    b = batch_charts(batch, lam, options=KernelOptions(panel_width=0.0))
+    assert (a["dominant_mode"].values != "stable").mean() > 0.3       # the comparison is not vacuous
+    for which, gain, freq in (("dominant_mode", "max_loop_gain", "dominant_frequency"),
+                              ("dominant_squeal_mode", "max_squeal_loop_gain", "dominant_squeal_frequency")):
+        assert np.array_equal(a[which].values, b[which].values)
+        np.testing.assert_allclose(a[gain].values, b[gain].values, rtol=1e-9)
+        np.testing.assert_allclose(a[freq].values, b[freq].values, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(a["dominant_share"].values, b["dominant_share"].values, rtol=1e-9)
+
+
+@pytest.mark.slow
+def test_fast_equals_reference_with_dense_modes():
+    """The fast kernel against the refined reference on rows with four times the modes (clusters, band edges)."""
+    stats = _compare(dense_edge_rows(4, seed=22), PRIOR[::2])
+    print(f"\nfast vs reference, dense modes: {stats}")
+    assert stats["tie"] + stats["missed"] <= 0.002 * stats["points"]
