@@ -153,15 +153,15 @@ class Panels:
     _cache: dict = field(repr=False, default_factory=dict)
 
     @property
-    def _near_terms(self) -> dict:
+    def _near_terms(self) -> np.ndarray:
         """The slot constants of Eqs. 1-4 of every panel's near modes (w^2, 2 zeta w, n Omega, w11, w31, w33),
-        (Np, K, 6) (padding: weight 0)."""
+        (6, Np, K) (padding: weight 0)."""
         if "near" not in self._cache:
             t = self.wheels._terms
             r = self.row[:, None]
             terms = [t[k][r, self.near] for k in ("w2", "zw", "shift")]
             terms += [t[k][r, self.near] * self.near_ok for k in ("w11", "w31", "w33")]
-            self._cache["near"] = np.stack(terms, axis=-1)               # (Np, K, 6)
+            self._cache["near"] = np.stack(terms)                        # (6, Np, K)
         return self._cache["near"]
 
     @property
@@ -327,8 +327,8 @@ def wheel_mobility_panels(panels: Panels, frequency, row, pid, *, pairs=_NAMES, 
     r = np.asarray(row, np.intp).ravel()
     pid = np.asarray(pid, np.intp).ravel()
     names = [k for k in _NAMES if k in pairs]
-    g = panels._near_terms[pid]
-    near = {k: g[..., i] for i, k in enumerate(("w2", "zw", "shift", "w11", "w31", "w33"))}
+    g = panels._near_terms[:, pid]
+    near = {k: g[i] for i, k in enumerate(("w2", "zw", "shift", "w11", "w31", "w33"))}
     out = _sums(2 * np.pi * f, r, near, "given", None, names, derivative)
     lo, hi = panels.lo[pid], panels.hi[pid]
     t = (f - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
