@@ -44,14 +44,15 @@ def shipped_events():
 
 
 def samples(batch, n, seed=0):
-    """Each row repeated n times with per-mode perturbations (SYNTHETIC input samples)."""
+    """Each row repeated n times with per-mode perturbations (SYNTHETIC input samples; damping ratios stay <= 1,
+    the declared range of ``workbench.ranges``)."""
     from workbench.squeal.batch import ChartBatch
     rng = np.random.default_rng(seed)
     idx = np.repeat(np.arange(batch.rows), n)
     b = batch.subset(idx)
     shape = b.frequency.shape
     return ChartBatch(labels=b.labels, n=b.n, frequency=b.frequency * (1 + rng.uniform(-0.005, 0.005, shape)),
-                      damping_ratio=b.damping_ratio * np.exp(rng.uniform(-0.3, 0.3, shape)),
+                      damping_ratio=np.minimum(b.damping_ratio * np.exp(rng.uniform(-0.3, 0.3, shape)), 1.0),
                       modal_mass=b.modal_mass * np.exp(rng.uniform(-0.1, 0.1, shape)), psi=b.psi, speed=b.speed,
                       radius=b.radius, contact=b.contact, creep=b.creep, track=b.track)
 
