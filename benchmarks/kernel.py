@@ -168,13 +168,16 @@ def main(argv=None) -> None:
           f"ms/row, ratio {c401 / c41:.2f}")
 
     # 4. scaling with the number of modes
-    small = rows.subset(np.arange(min(32, rows.rows)))
-    times = {}
+    small = rows.subset(np.arange(min(64, rows.rows)))
+    times, cpus = {}, {}
     for k in (1, 2, 4):
         b = duplicated(small, k)
+        c0 = time.process_time()
         times[k], _ = timed(lambda: batch_charts(b, lam41))
+        cpus[k] = time.process_time() - c0
         print(f"4. modes x{k} ({len(b.labels)} modes): {1e3 * times[k] / b.rows:7.2f} ms/row, "
-              f"cost ratio to x1 {times[k] / times[1]:.2f} (linear: {k})")
+              f"cost ratio to x1 {times[k] / times[1]:.2f} (linear: {k}); CPU {1e3 * cpus[k] / b.rows:.2f} ms/row, "
+              f"ratio {cpus[k] / cpus[1]:.2f}")
 
     # 5. CLI start
     py = [sys.executable, "-c", "pass"]
