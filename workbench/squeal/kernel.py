@@ -7,7 +7,11 @@ the same attribution rule -- but for all rows together and only where an instabi
 
 1. **Mobilities of all rows at once** (:func:`workbench.physics.assembly.total_mobility_rows`): Eqs. 1-4 summed in
    real arithmetic over blocks of points that each carry their row (modal model, rotation, contact springs), the
-   rail of the shared track from a spline table; only the pairs Eq. 11 uses (Y11, Y31 = -Y13, Y33).
+   rail of the shared track from a spline table; only the pairs Eq. 11 uses (Y11, Y31 = -Y13, Y33).  The band is
+   cut into equal panels (``panel_width``) and on each the modal sum is split (:mod:`workbench.physics.panel_rows`):
+   the modes with a pole near the panel exactly, the rest as a Chebyshev interpolant fitted once per panel, so that
+   a point costs O(near modes), not O(all modes), and the cost grows linearly with the number of modes; the split
+   agrees with the exact sum to the rounding of the exact sum itself (``tests/physics/test_panel_rows.py``).
 2. **Where an instability can be** (the screen).  The contact-coupled resonances of every row (minima of |Y33|
    between consecutive wave resonances ``f_m -/+ n Omega / 2 pi``, by the golden-section search of
    ``features.y33_minima``, on Y33 alone).  Near a wave resonance the mobility is a slowly varying background plus
@@ -30,26 +34,29 @@ the same attribution rule -- but for all rows together and only where an instabi
 5. **Roots only where they can matter.**  The interpolated Re H of a bracket is within a few per cent of Re H at
    its root on the refined grid; only brackets whose estimate (with a margin) can exceed 1 and the best other
    estimate of their creepage (overall, and within the squeal band) are refined, by a safeguarded Newton
-   iteration on the analytic Im H (derivatives of Eqs. 1-4 in closed form) inside the bracket, to ``tol``.  The
+   iteration on the analytic Im H (derivatives of Eqs. 1-4 in closed form) inside the bracket, to ``tol`` (a step
+   below ``tol`` ends the iteration even where it rounds onto the bracket's end).  The
    crossings of one branch of the angle curve for different creepages lie on one monotone piece of it: Newton runs
    at up to ``nodes`` of them per branch (all, up to that many creepages); the others start from cubic Hermite
    interpolation along the branch (root against the crossing's angle, slope from the analytic derivatives) and
    take one Newton step on the analytic H (a root that moves more than ``tol_interp`` is refined in full).
 6. **Attribution** of the dominant crossings by the one rule of ``features.attribute``
-   (:func:`workbench.squeal.features.attribution_choice` on the first-order changes of H per mode and wave).
+   (:func:`workbench.squeal.features.attribution_choice`: the largest first-order change of H per mode and wave),
+   from the magnitudes of those changes formed in real arithmetic.
 
 The reference for every number is the refined method; ``tests/squeal/test_kernel.py`` compares the two over
 random rows across the declared input ranges.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..labels import STABLE, wave_label
 from ..physics.assembly import RailTable, total_mobility_rows
 from ..physics.creep import CreepLaw
+from ..physics.panel_rows import Panels, build_panels
 from ..physics.wheel import WAVES as WHEEL_WAVES
 from ..physics.wheel import WheelRows, wheel_contributions_rows
 from ..physics.wheel import _rows_inverse_d as _inverse_d_rows
@@ -95,6 +102,9 @@ class KernelOptions:
         along the branch (module doc, step 5) and corrected by one Newton step.
     tol_interp : float
         An interpolated root whose Newton step exceeds it [Hz] is refined from its bracket instead.
+    panel_width : float
+        Width [Hz] of the equal panels of ``[f_min, f_max]`` on which every mobility of the kernel is the near/far
+        split of the modal sum (:mod:`workbench.physics.panel_rows`); 0: the exact sum everywhere.
     """
 
     f_min: float = 0.1
@@ -111,6 +121,7 @@ class KernelOptions:
     screen_creepages: int = 41
     nodes: int = 41
     tol_interp: float = 1e-5
+    panel_width: float = 100.0
 
 
 # ----------------------------------------------------------------------------------------------- creep factors
@@ -158,10 +169,11 @@ class _Block:
     rail: RailTable
     g: np.ndarray           # (R, C)
     mu: np.ndarray
+    panels: Panels | None = None
 
     def mobility(self, f, row, derivative=False, pairs=("Y11", "Y31", "Y33")):
         return total_mobility_rows(f, row, self.wheels, self.k11, self.k33, self.rail, pairs=pairs,
-                                   derivative=derivative)
+                                   derivative=derivative, panels=self.panels)
 
     def ab(self, f, row, derivative=False):
         """A, B of Eq. 11 (as ``loopgain.LoopGainOperator``) and, optionally, their frequency derivatives."""
@@ -335,9 +347,11 @@ def _newton(block: _Block, row, g, mu, lo, hi, x0, direction, tol, max_iter=60):
         with np.errstate(divide="ignore", invalid="ignore"):
             step = im / dim
         xn = x[k] - step
-        bad = ~np.isfinite(xn) | (xn <= a[k]) | (xn >= b[k])
+        # a converged step (below tol) is taken even where it rounds onto the bracket end x just became
+        small = np.isfinite(step) & (np.abs(step) < tol)
+        bad = ~small & (~np.isfinite(xn) | (xn <= a[k]) | (xn >= b[k]))
         xn = np.where(bad, 0.5 * (a[k] + b[k]), xn)
-        done = (np.abs(xn - x[k]) < tol) | (b[k] - a[k] < tol) | (im == 0)
+        done = small | (np.abs(xn - x[k]) < tol) | (b[k] - a[k] < tol) | (im == 0)
         dx = np.where(im == 0, 0.0, xn - x[k])
         root[k] = x[k] + dx
         A_r[k], B_r[k], dA_r[k], dB_r[k] = A + dA * dx, B + dB * dx, dA, dB
@@ -402,26 +416,65 @@ def _roots(block: _Block, row, g, mu, lo, hi, x0, direction, branch, angle, opt:
     return root, A, B
 
 
-def _attribute(block: _Block, n, f, row, g, mu):
-    """``features.attribute`` at (frequency, row) points with per-point g, mu: (mode index, wave index, share)."""
+def _attribute(block: _Block, n, f, row, g, mu, chunk: int = 4096):
+    """``features.attribute`` at (frequency, row) points with per-point g, mu: (mode index, wave index, share).
+
+    The rule of :func:`workbench.squeal.features.attribution_choice` (the largest first-order change of H among the
+    travelling waves and the standing modes; share = its part of the summed changes) on the magnitudes of the
+    first-order changes, formed in real arithmetic per slot and wave:
+    ``|dH_k+-| = omega |1/d+-| |dH/dY11 w11 + dH/dY33 w33 -/+ i (dH/dY31 - dH/dY13) w31|`` (Eqs. 1-3), the standing
+    modes (n = 0) as the magnitude of the sum of their two halves."""
     y = block.mobility(f, row, pairs=("Y31", "Y33"))
     y31, y33 = y["Y31"], y["Y33"]
     y13 = -y31
-    grad = {"Y11": -g, "Y13": g * y31 / y33, "Y31": (g * y13 - mu) / y33, "Y33": (mu - g * y13) * y31 / y33**2}
-    # sum_pq dH/dY_pq Y_pq,k of the terms of Eqs. 1-3 (wheel_contributions_rows), formed per slot and wave:
-    # i omega / d * [dH/dY11 w11 + dH/dY33 w33 + (-/+ i) (dH/dY31 - dH/dY13) w31]
+    g11 = -g                                                   # dH/dY11 (real)
+    g13 = g * y31 / y33
+    g31 = (g * y13 - mu) / y33
+    g33 = (mu - g * y13) * y31 / y33**2
+    kk = g31 - g13
     t = block.wheels._terms
-    (pr, pi, *_), (mr, mi, *_) = _inverse_d_rows(2 * np.pi * f, row, t)
-    iw = 2j * np.pi * f[:, None]
-    sym = grad["Y11"][:, None] * t["w11"][row] + grad["Y33"][:, None] * t["w33"][row]
-    skew = (grad["Y31"] - grad["Y13"])[:, None] * t["w31"][row]
-    dh = np.stack([iw * (pr + 1j * pi) * (sym - 1j * skew), iw * (mr + 1j * mi) * (sym + 1j * skew)], axis=-1)
-    standing = (np.asarray(n) == 0)
-
-    def point():
-        con = wheel_contributions_rows(f, row, block.wheels)
-        return np.moveaxis(sum(np.abs(con[k]) for k in ("Y11", "Y22", "Y33")), 0, -1)
-    return attribution_choice(np.moveaxis(dh, 0, -1), standing, point)
+    standing = np.asarray(n) == 0
+    st = np.flatnonzero(standing)
+    m = standing.size
+    best = np.empty(f.size, np.intp)
+    share = np.empty(f.size)
+    none_all = np.zeros(f.size, bool)
+    for s in range(0, f.size, chunk):
+        sl = slice(s, s + chunk)
+        r, om = row[sl], 2 * np.pi * f[sl]
+        w11, w31, w33 = t["w11"][r], t["w31"][r], t["w33"][r]
+        s_re = g11[sl, None] * w11 + g33.real[sl, None] * w33
+        s_im = g33.imag[sl, None] * w33
+        k_re, k_im = kk.real[sl, None] * w31, kk.imag[sl, None] * w31
+        w2, zw, sh = t["w2"][r], t["zw"][r], t["shift"][r]
+        cand = np.zeros((om.size, 3 * m))
+        for j, sign in enumerate((1.0, -1.0)):
+            u = om[:, None] + sign * sh
+            a = w2 - u * u
+            b = zw * u
+            mag = np.hypot(s_re + sign * k_im, s_im - sign * k_re)
+            cand[:, j * m:(j + 1) * m] = om[:, None] * mag / np.sqrt(a * a + b * b)
+        if st.size:                                            # standing modes: |dH+ + dH-| of the two halves
+            cand[:, st] = 0.0
+            cand[:, m + st] = 0.0
+            (pr, pi, *_), (mr, mi, *_) = _inverse_d_rows(om, r, {k: t[k][:, st] for k in ("w2", "zw", "shift")})
+            sym = s_re[:, st] + 1j * s_im[:, st]
+            skew = k_re[:, st] + 1j * k_im[:, st]
+            z = (pr + 1j * pi) * (sym - 1j * skew) + (mr + 1j * mi) * (sym + 1j * skew)
+            cand[:, 2 * m + st] = om[:, None] * np.abs(z)
+        none = ~(cand.max(axis=1) > 0)
+        k = np.argmax(cand, axis=1)
+        best[sl] = k
+        share[sl] = cand[np.arange(om.size), k] / np.maximum(cand.sum(axis=1), np.finfo(float).tiny)
+        none_all[sl] = none
+    mode, wave = best % m, best // m
+    if none_all.any():                   # H independent of every wheel mode at first order: point mobilities
+        q = np.flatnonzero(none_all)
+        con = wheel_contributions_rows(f[q], row[q], block.wheels)
+        dh = np.zeros((m, 2, q.size), complex)
+        mode[q], wave[q], share[q] = attribution_choice(
+            dh, standing, lambda: np.moveaxis(sum(np.abs(con[k]) for k in ("Y11", "Y22", "Y33")), 0, -1))
+    return mode, wave, share
 
 
 # ----------------------------------------------------------------------------------------------- driver
@@ -432,6 +485,10 @@ def _block_charts(block: _Block, labels, n, band, f_max, opt: KernelOptions) -> 
     wrow, wmode, wwave, wf, wbw = _waves(block.wheels, opt.f_min, f_max)
     if wf.size == 0:
         return out
+    if opt.panel_width > 0:           # the near/far split of the modal sum on equal panels of the whole band
+        edges = np.linspace(opt.f_min, f_max, max(1, int(np.ceil((f_max - opt.f_min) / opt.panel_width))) + 1)
+        block = replace(block, panels=build_panels(block.wheels, np.repeat(np.arange(R), edges.size - 1),
+                                                   np.tile(edges[:-1], R), np.tile(edges[1:], R)))
     cells = _cells(R, wrow, wf, wbw, opt.f_min, f_max)
     crow, clo, chi, cbw, wave_cell = cells
     mrow, mf, mcell = _minima(block, crow, clo, chi, opt.tol_minimum)
@@ -494,13 +551,19 @@ def _block_charts(block: _Block, labels, n, band, f_max, opt: KernelOptions) -> 
         rr, cc = row[first], c[first]
         out["gain"][k, rr, cc], out["freq"][k, rr, cc] = gain[first], root[first]
         dominant.append((k, first))
-    idx = np.unique(np.concatenate([d for _, d in dominant]))
+    idx = _unique(np.concatenate([d for _, d in dominant]))
     mode, wave, share = _attribute(block, n, root[idx], row[idx], gg[idx], mm[idx])
     for k, first in dominant:
         p = np.searchsorted(idx, first)
         out["label"][k, row[first], c[first]] = wave[p] * len(labels) + mode[p]
         out["share"][k, row[first], c[first]] = share[p]
     return out
+
+
+def _unique(x):
+    """Sorted distinct values (``np.unique`` by sorting: its hashing path is slow on large integer arrays)."""
+    x = np.sort(np.asarray(x).ravel())
+    return x[np.concatenate([[True], x[1:] != x[:-1]])] if x.size else x
 
 
 _RAIL: dict = {}
