@@ -1,0 +1,96 @@
+"""The run bank's reweighting: probabilities sum to 1, P = 0 exactly where no sample gives a mode, the importance
+estimate agrees with direct sampling from the target, Kish's ESS, and the disk cache with its checksum."""
+import numpy as np
+import pytest
+import xarray as xr
+
+from workbench.campaign.runbank import (RunBank, build_run_bank, cache_dir, draw_inputs, kish_ess,
+                                        normalised_weights, predictive)
+from workbench.campaign.uncertainty import load_uncertainty
+
+
+@pytest.fixture(scope="module")
+def model():
+    return load_uncertainty()
+
+
+def _fake_bank(model, E=30, S=256, seed=0):
+    """A bank whose 'model' is a known function of the inputs: mode 1 where mu0 > 0.64 and the creepage is above
+    0.6 %, mode 0 elsewhere except the unobserved switch, which makes mode 2 at high creepage."""
+    inputs = draw_inputs(model, E, S, np.array([True, False]), seed)
+    g = model.creepage_grid()
+    code = np.zeros((E, S, g.size), np.int16)
+    code[(inputs["mu0"] > 0.64)[..., None] & (g > 0.006)[None, None, :]] = 1
+    code[(inputs["unobserved"] > 0.5)[..., None] & (g > 0.02)[None, None, :]] = 2
+    freq = np.where(code == 1, 4000.0, 3000.0).astype(np.float32)
+    d = np.full(E, 0.9)
+    return RunBank(np.array([f"e{i}" for i in range(E)]), d, np.full(E, 20e3), np.full(E, 16.7),
+                   ("a", "b", "c", "stable"), code, freq, inputs, g)
+
+
+def test_probabilities_sum_to_one_and_zero_only_if_never(model):
+    bank = _fake_bank(model)
+    p = predictive(bank, model, model.prior_median())
+    assert np.allclose(p.probability.sum(axis=1), 1.0)
+    assert (p.probability[:, 3] == 0).all()          # "stable" is never produced by this bank
+    assert (p.probability[:, :3] > 0).all() and (p.se >= 0).all()
+    assert ((1 <= p.ess) & (p.ess <= bank.n_samples)).all()
+
+
+def test_reweighting_matches_direct_sampling(model):
+    """P(mode b) at theta by reweighting vs the exact value of the fake model: P(mu0 > 0.64) P(creepage > 0.6 %)
+    under the target distributions (independent computation with scipy), within 4 standard errors."""
+    from scipy import stats
+    bank = _fake_bank(model, E=40, S=512)
+    theta = model.prior_median()
+    theta[model.index("mu0")] = 0.68
+    p = predictive(bank, model, theta)
+    e = model.inputs["mu0"]
+    lo, hi, sd = e["low"], e["high"], e["sd"]
+    tn = stats.truncnorm((lo - 0.68) / sd, (hi - 0.68) / sd, loc=0.68, scale=sd)
+    q = model.creepage_weights(theta)
+    g = model.creepage_grid()
+    exact = tn.sf(0.64) * q[g > 0.006].sum()
+    est = p.probability[:, 1].mean()
+    se = np.sqrt(np.mean(p.se[:, 1] ** 2) / p.probability.shape[0])
+    assert abs(est - exact) < 4 * se + 1e-3
+    # the per-event standard errors (delta method of independent sampling) are conservative for scrambled Sobol
+    # points, which integrate more accurately than independent draws: the 40 errors are within them
+    z = (p.probability[:, 1] - exact) / p.se[:, 1]
+    assert np.sqrt(np.mean(z ** 2)) < 1.5
+
+
+def test_kish_ess():
+    assert kish_ess(np.ones(64)) == pytest.approx(64)
+    w = np.zeros(64)
+    w[3] = 1
+    assert kish_ess(w) == pytest.approx(1)
+
+
+def test_weights_normalised_and_prefer_the_target(model):
+    bank = _fake_bank(model, E=5, S=128)
+    theta = model.prior_median()
+    theta[model.index("mu0")] = 0.55
+    w = normalised_weights(bank, model, theta)
+    assert np.allclose(w.sum(axis=1), 1)
+    x = bank.inputs["mu0"]
+    assert np.sum(w * x) / 5 < x.mean()                # the reweighted mean moves towards 0.55
+
+
+@pytest.mark.slow
+def test_real_bank_and_cache(model, tmp_path, monkeypatch):
+    monkeypatch.setenv("WORKBENCH_CACHE_DIR", str(tmp_path))
+    ev = xr.Dataset({"diameter": ("event", [0.90, 0.915]), "wheel_load": ("event", [15e3, 22e3])},
+                    coords={"event": ["a", "b"]})
+    b1 = build_run_bank(ev, model, n_samples=16, scheduler="sync")
+    assert b1.code.shape == (2, 16, model.creepage_grid().size) and b1.elapsed_s > 0
+    assert b1.modes[-1] == "stable" and str(cache_dir()).startswith(str(tmp_path))
+    b2 = build_run_bank(ev, model, n_samples=16, scheduler="sync")
+    assert b2.elapsed_s == 0 and np.array_equal(b1.code, b2.code)
+    # a corrupted cache file is not used: the bank is recomputed
+    f = next(tmp_path.rglob("bank_*.npz"))
+    f.write_bytes(f.read_bytes()[:-10] + b"0123456789")
+    b3 = build_run_bank(ev, model, n_samples=16, scheduler="sync")
+    assert b3.elapsed_s > 0 and np.array_equal(b1.code, b3.code)
+    p = predictive(b1, model, model.prior_median())
+    assert np.allclose(p.probability.sum(axis=1), 1)

@@ -1,0 +1,576 @@
+"""The run bank: the squeal model run once per (event, input sample), reweighted for any hyperparameter value.
+
+A calibration that reran the model for every proposed hyperparameter value would need thousands of campaign runs.
+Instead (:func:`build_run_bank`) every event gets ``n_samples`` input vectors drawn from the BROAD proposal of the
+uncertainty model (:mod:`.uncertainty`) by scrambled Sobol points (``scipy.stats.qmc.Sobol``, seeded per event),
+and the batched kernel (``workbench.squeal.batch_charts``) gives the dominant squeal mode and frequency of every
+(event, sample) row at every creepage of the uncertainty model's log-spaced grid.  For a hyperparameter vector
+theta (:func:`predictive`):
+
+* the importance weight of sample s of event i is ``w_is = prod_k p(x_isk | theta) / q(x_isk)`` over the
+  calibrated inputs (self-normalised per event; Owen, *Monte Carlo theory, methods and examples*, 2013, Ch. 9);
+* the creepage enters by quadrature: the log-normal's probability of each grid cell, ``q_c(theta)``;
+* ``P(mode m | event i, theta) = sum_s w_is sum_c q_c [mode(i, s, c) = m]``; its sampling error is the
+  delta-method standard error of a self-normalised estimate, ``sqrt(sum_s w_is^2 (h_ism - P_im)^2)`` with
+  ``h_ism = sum_c q_c [mode(i, s, c) = m]``; the Kish effective sample size ``(sum w)^2 / sum w^2`` per event says
+  how far theta is from the proposal.
+
+Every target density is positive on the whole proposal support, so P = 0 only where no sample and no creepage of
+the grid gives the mode.
+
+The (event, sample) rows: the wheel modal model at the event's diameter (``workbench.wheel_model.sweep_modes``,
+measured frequencies) with each mode's frequency times a log-normal error factor (measurement scatter for the
+Table 2 modes, the FE's error for the others), damping times a log-normal factor (modes with damping >= 0.5, i.e.
+(1,R) by the paper's rule, are kept), psi and modal mass moved to the sample's lateral contact position with the
+FE's tread shapes (``workbench.wheelfe.tread``: the mass-normalised amplitude of the 916 mm FE shape at the
+position, rescaled to the event's amplitude at the reference 105 mm), the (0,C) modal mass ``x J(D)/R(D)^2``, the
+unobserved FE modes (n >= 2, not in Table 2) in or out of the model; the speed times a factor; kH from the load
+law ``kH* (Q/Q*)^p`` (Q*, kH* the geometric means of the paper's two calibration points, Sec. 4.4) times
+``exp(x)``; the half-axes as Q^(1/3) (Table 1); Kraft's mu0 and Polach's kS per sample.
+
+The bank is cached on disk (``$WORKBENCH_CACHE_DIR/runbank`` or the OS cache, one ``.npz`` per key with a JSON
+manifest holding its sha256; a file whose checksum does not match is recomputed, never used).  The key covers the
+events' diameters, loads and speeds, the uncertainty file's sha256, ``n_samples``, ``seed``, the squeal model's
+source and the FE sweep.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import datasets, paper
+from ..errors import ModelError
+from ..labels import STABLE, base_mode
+from ..squeal import SQUEAL_BAND
+from .uncertainty import CALIBRATED, UncertaintyModel
+
+__all__ = ["RunBank", "Predictive", "build_run_bank", "predictive", "bank_batch", "draw_inputs", "kish_ess",
+           "unobserved_labels", "cache_dir", "BANK_VERSION"]
+
+BANK_VERSION = 1
+_SCALARS = ("kh_exponent", "kh_scatter", "mu0", "contact_offset", "mode_0C_mass", "unobserved", "k_s", "speed")
+
+
+def cache_dir() -> Path:
+    """Directory of the run-bank cache: ``$WORKBENCH_CACHE_DIR/runbank`` or the OS cache's ``runbank``.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    root = os.environ.get(datasets.ENV_CACHE_DIR)
+    if root:
+        return Path(root) / "runbank"
+    import pooch
+    return Path(pooch.os_cache("squeal-workbench")) / "runbank"
+
+
+def kish_ess(weights, axis=-1) -> np.ndarray:
+    """Kish's effective sample size ``(sum w)^2 / sum w^2`` of importance weights.
+
+    Parameters
+    ----------
+    weights : array_like
+        Non-negative weights.
+    axis : int
+        The sample axis.
+
+    Returns
+    -------
+    numpy.ndarray
+        ESS per row (between 1 and the number of samples).
+    """
+    w = np.asarray(weights, float)
+    return w.sum(axis=axis) ** 2 / np.maximum((w * w).sum(axis=axis), 1e-300)
+
+
+def unobserved_labels(labels, modal_test) -> tuple[str, ...]:
+    """FE modes the modal test never reports: n >= 2 and not in Table 2 (``wheelfe.families``' rule, by label).
+
+    Parameters
+    ----------
+    labels : sequence of str
+        Mode labels of the modal model.
+    modal_test : xarray.Dataset
+        Table 2 (``workbench.paper.modal_test()``).
+
+    Returns
+    -------
+    tuple of str
+    """
+    from ..labels import parse_mode_label
+    table2 = {str(x) for x in modal_test["mode"].values}
+    out = []
+    for lab in labels:
+        n = parse_mode_label(lab)[0]
+        if n >= 2 and lab not in table2:
+            out.append(lab)
+    return tuple(out)
+
+
+# ------------------------------------------------------------------------------------------------ inputs
+def draw_inputs(model: UncertaintyModel, n_events: int, n_samples: int, measured, seed: int = 0) -> dict:
+    """Per-event input samples from the proposal by scrambled Sobol points (one seeded sequence per event).
+
+    Parameters
+    ----------
+    model : UncertaintyModel
+        The uncertainty model.
+    n_events : int
+        Events E.
+    n_samples : int
+        Samples per event S (a power of 2 keeps the Sobol balance).
+    measured : array_like of bool
+        Per mode (M,): the frequency is measured (Table 2) or the FE's.
+    seed : int
+        Seed of the scrambling.
+
+    Returns
+    -------
+    dict
+        ``{input: (E, S)}`` for the scalar inputs (:data:`_SCALARS`), ``frequency`` and ``damping`` factors
+        (E, S, M).
+    """
+    from scipy.stats import qmc
+    measured = np.asarray(measured, bool)
+    m = measured.size
+    d = len(_SCALARS) + 2 * m
+    U = np.empty((n_events, n_samples, d))
+    for i in range(n_events):
+        sob = qmc.Sobol(d, scramble=True, seed=np.random.default_rng([int(seed), i]))
+        k = int(round(math.log2(n_samples)))
+        U[i] = sob.random_base2(k) if 2 ** k == n_samples else sob.random(n_samples)
+    U = np.clip(U, 1e-12, 1 - 1e-12)
+    out = {name: model.proposal_ppf(name, U[..., j]) for j, name in enumerate(_SCALARS)}
+    j0 = len(_SCALARS)
+    fm = model.proposal_ppf("frequency_measured", U[..., j0:j0 + m])
+    ff = model.proposal_ppf("frequency_fe", U[..., j0:j0 + m])
+    out["frequency"] = np.where(measured[None, None, :], fm, ff)
+    out["damping"] = model.proposal_ppf("damping", U[..., j0 + m:j0 + 2 * m])
+    return out
+
+
+_TREAD: dict = {}
+
+
+def _tread_amplitudes(offsets: np.ndarray):
+    """Mass-normalised FE amplitudes psi/sqrt(m) of the 916 mm wheel across the tread: (labels, offsets, u)."""
+    key = tuple(np.round(offsets, 6))
+    if key not in _TREAD:
+        from ..wheel_model import _sweep_geometry
+        from ..wheelfe import wheel_modal_model
+        from ..wheelfe.sweep import cached_sweep
+        from ..wheelfe.tread import tread_modes
+        modes, sol = wheel_modal_model(_sweep_geometry(cached_sweep()), return_solution=True)
+        grid = np.unique(np.concatenate([offsets, [float(paper.get("operating.contact_from_back_of_flange"))]]))
+        tr = tread_modes(modes, sol, grid)
+        u = tr["psi"].transpose("mode", "offset", "direction").values / np.sqrt(
+            tr["modal_mass"].transpose("mode", "offset").values)[..., None]
+        _TREAD[key] = (tuple(str(x) for x in tr["mode"].values), grid, u)
+    return _TREAD[key]
+
+
+def _move_contact(labels, psi, mass, offset, torsion):
+    """psi at the rows' contact positions (module doc); psi (R, M, 3), mass (R, M), offset (R,) [m]."""
+    e = 1e-4
+    lo, hi = float(np.min(offset)) - e, float(np.max(offset)) + e
+    grid = np.round(np.arange(math.floor(lo * 1e3) / 1e3, math.ceil(hi * 1e3) / 1e3 + 5e-4, 1e-3), 6)
+    fe_labels, g, u = _tread_amplitudes(grid)
+    ref = int(np.argmin(np.abs(g - float(paper.get("operating.contact_from_back_of_flange")))))
+    pos = {lab: k for k, lab in enumerate(fe_labels)}
+    j = np.clip(np.searchsorted(g, offset) - 1, 0, g.size - 2)
+    t = np.clip((offset - g[j]) / (g[j + 1] - g[j]), 0.0, 1.0)
+    out = psi.copy()
+    for k, lab in enumerate(labels):
+        if k == torsion or lab not in pos:
+            continue
+        uf = u[pos[lab]]                                  # (O, 3)
+        at = (1 - t)[:, None] * uf[j] + t[:, None] * uf[j + 1]
+        u_ref = uf[ref]
+        u_row = psi[:, k] / np.sqrt(mass[:, k])[:, None]
+        nref = np.linalg.norm(u_ref)
+        if nref == 0:
+            continue
+        sign = np.where(u_row @ u_ref < 0, -1.0, 1.0)
+        scale = np.linalg.norm(u_row, axis=1) / nref
+        out[:, k] = (sign * scale)[:, None] * at * np.sqrt(mass[:, k])[:, None]
+    return out
+
+
+def _kh_law(q, p):
+    """kH = kH* (Q/Q*)^p through the geometric mean of the paper's two calibration points (Sec. 4.4) [N/m]."""
+    from ..physics.contact import kh_calibration
+    (q1, k1), (q2, k2) = kh_calibration()
+    qs, ks = math.sqrt(q1 * q2), math.sqrt(k1 * k2)
+    return ks * (np.asarray(q, float) / qs) ** np.asarray(p, float)
+
+
+def bank_batch(diameter, wheel_load, speed, inputs: dict, modal_test=None):
+    """The (event, sample) rows as one ``ChartBatch`` (module doc), rows event-major.
+
+    Parameters
+    ----------
+    diameter, wheel_load, speed : array_like
+        Per event (E,): diameter [m], wheel load [N], speed [m/s].
+    inputs : dict
+        :func:`draw_inputs` output for E events.
+    modal_test : xarray.Dataset, optional
+        Table 2 (default ``workbench.paper.modal_test()``).
+
+    Returns
+    -------
+    ChartBatch
+        E * S rows.
+    """
+    from ..physics.contact import ContactParams, half_axes_from_load
+    from ..physics.creep import CreepLaw
+    from ..physics.rail import TrackParams
+    from ..squeal.batch import ChartBatch
+    from ..wheel_model import sweep_modes
+    mt = paper.modal_test() if modal_test is None else modal_test
+    d, q, v = (np.atleast_1d(np.asarray(x, float)) for x in (diameter, wheel_load, speed))
+    E, S = inputs["mu0"].shape
+    sm = sweep_modes("measured")
+    labels = sm.labels
+    t = sm.torsion
+    at = sm.at(d)
+    rep = lambda a: np.repeat(np.asarray(a), S, axis=0)  # noqa: E731
+    freq = rep(at["frequency"]) * inputs["frequency"].reshape(E * S, -1)
+    zeta0 = rep(at["damping_ratio"])
+    zeta = np.where(zeta0 >= 0.5, zeta0, np.minimum(zeta0 * inputs["damping"].reshape(E * S, -1), 0.5))
+    mass = rep(at["modal_mass"]).copy()
+    psi = rep(at["psi"])
+    J, R = rep(at["polar_inertia"]), rep(at["contact_radius"])
+    x = {k: inputs[k].reshape(-1) for k in _SCALARS}
+    mass[:, t] = x["mode_0C_mass"] * J / R ** 2
+    psi = _move_contact(labels, psi, mass, x["contact_offset"], t)
+    un = np.array([lab in set(unobserved_labels(labels, mt)) for lab in labels])
+    active = np.ones(freq.shape, bool)
+    active[:, un] = (x["unobserved"] > 0.5)[:, None]
+    qq, dd = rep(q), rep(d)
+    vv = rep(v) * x["speed"]
+    kh = _kh_law(qq, x["kh_exponent"]) * np.exp(x["kh_scatter"])
+    base_c, base_law = ContactParams(), CreepLaw()
+    a0, b0 = half_axes_from_load(qq, base_c.a, base_c.b, paper.get("contact.table1.wheel_load"))
+    contact = [base_c.replace(kh=float(k), a=float(a), b=float(b), wheel_load=float(w))
+               for k, a, b, w in zip(kh, a0, b0, qq)]
+    creep = [base_law.replace(wheel_load=float(w), speed=float(s), a=float(a), b=float(b), mu0=float(mu),
+                              k_s=float(ks))
+             for w, s, a, b, mu, ks in zip(qq, vv, a0, b0, x["mu0"], x["k_s"])]
+    return ChartBatch(labels=labels, n=sm.n, frequency=freq, damping_ratio=zeta, modal_mass=mass, psi=psi,
+                      speed=vv, radius=dd / 2.0, contact=contact, creep=creep, track=TrackParams.from_toml(),
+                      active=active)
+
+
+def _run_rows(batch, grid, f_max, band):
+    from threadpoolctl import threadpool_limits
+
+    from ..squeal.batch import batch_charts
+    with threadpool_limits(limits=1):
+        ch = batch_charts(batch, grid, method="fast", f_max=f_max, squeal_band=band)
+    return (np.asarray(ch["dominant_squeal_mode"].values).astype(str),
+            np.asarray(ch["dominant_squeal_frequency"].values, np.float32))
+
+
+# ------------------------------------------------------------------------------------------------ the bank
+@dataclass(frozen=True, eq=False)
+class RunBank:
+    """The model's runs of E events x S input samples x C creepages (module doc).
+
+    Attributes
+    ----------
+    events : numpy.ndarray
+        Event ids (E,).
+    diameter, wheel_load, speed : numpy.ndarray
+        Per event [m], [N], [m/s].
+    modes : tuple of str
+        Mode labels of the codes, ``"stable"`` last.
+    code : numpy.ndarray
+        (E, S, C) int16: the dominant squeal mode (index into ``modes``).
+    frequency : numpy.ndarray
+        (E, S, C) float32: its frequency [Hz] (NaN where stable).
+    inputs : dict
+        The sampled inputs (:func:`draw_inputs`).
+    creepage : numpy.ndarray
+        The creepage grid [1] (C,).
+    elapsed_s : float
+        Model run time [s] (0 when read from the cache).
+    cache_file : str
+        Where it is cached ("" if not).
+    """
+
+    events: np.ndarray
+    diameter: np.ndarray
+    wheel_load: np.ndarray
+    speed: np.ndarray
+    modes: tuple
+    code: np.ndarray
+    frequency: np.ndarray
+    inputs: dict
+    creepage: np.ndarray
+    elapsed_s: float = 0.0
+    cache_file: str = ""
+
+    @property
+    def n_samples(self) -> int:
+        """Samples per event."""
+        return int(self.code.shape[1])
+
+    def subset(self, rows) -> "RunBank":
+        """The bank of some events.
+
+        Parameters
+        ----------
+        rows : array_like of int
+            Event indices.
+
+        Returns
+        -------
+        RunBank
+        """
+        k = np.asarray(rows, int)
+        return RunBank(self.events[k], self.diameter[k], self.wheel_load[k], self.speed[k], self.modes,
+                       self.code[k], self.frequency[k], {n: a[k] for n, a in self.inputs.items()}, self.creepage,
+                       self.elapsed_s, self.cache_file)
+
+
+def _key(d, q, v, model, n_samples, seed, f_max, band) -> str:
+    from ..wheelfe.sweep import _source_hash
+    h = hashlib.sha256()
+    for a in (d, q, v):
+        h.update(np.ascontiguousarray(np.asarray(a, np.float64)).tobytes())
+    h.update(f"{model.digest}|{n_samples}|{seed}|{f_max}|{tuple(band)}|{BANK_VERSION}|{_source_hash()}".encode())
+    root = Path(__file__).resolve().parents[1]
+    for p in sorted((root / "squeal").glob("*.py")) + [Path(__file__)] + sorted(
+            (root / "physics").glob("*.py")) + [root / "wheel_model.py"]:
+        h.update(p.read_bytes())
+    return h.hexdigest()[:24]
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _load_cached(path: Path, manifest: Path):
+    if not (path.exists() and manifest.exists()):
+        return None
+    try:
+        meta = json.loads(manifest.read_text())
+        if meta.get("sha256") != _sha(path):
+            return None
+        z = np.load(path, allow_pickle=False)
+        return z, meta
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed: int = 0,
+                   scheduler="threads", chunk_rows: int = 1024, cache: bool = True, f_max: float | None = None,
+                   squeal_band=SQUEAL_BAND, modal_test=None) -> RunBank:
+    """Run the squeal model once per (event, input sample) over the creepage grid (module doc).
+
+    Parameters
+    ----------
+    events : xarray.Dataset
+        Over ``event``: ``diameter`` [m], ``wheel_load`` [N], optionally ``speed`` [m/s] (NaN: the paper's).
+    model : UncertaintyModel
+        The uncertainty model (its proposal and creepage grid).
+    n_samples : int
+        Input samples per event (>= 16; a power of 2 keeps the Sobol balance).
+    seed : int
+        Seed of the Sobol scrambling.
+    scheduler : str or distributed.Client
+        ``"threads"``, ``"processes"``, ``"sync"``, a distributed scheduler address or a ``Client``.
+    chunk_rows : int
+        Rows per task.
+    cache : bool
+        Read and write the on-disk cache.
+    f_max : float, optional
+        Highest frequency [Hz] (default the paper's analysed range).
+    squeal_band : tuple of float
+        The squeal band [Hz].
+    modal_test : xarray.Dataset, optional
+        Table 2 (which modes are measured, which are unobserved).
+
+    Returns
+    -------
+    RunBank
+        The runs.
+    """
+    import dask
+
+    from .runner import _client_for, _compute
+    if int(n_samples) < 16:
+        raise ModelError("n_samples", f"need at least 16 input samples per event, got {n_samples!r}")
+    f_max = float(paper.get("operating.frequency_max")) if f_max is None else float(f_max)
+    ids = np.asarray(events["event"].values).astype(str)
+    d = np.asarray(events["diameter"].values, float)
+    q = np.asarray(events["wheel_load"].values, float)
+    v = np.asarray(events["speed"].values, float) if "speed" in events else np.full(d.size, np.nan)
+    v = np.where(np.isfinite(v), v, float(paper.get("operating.speed")))
+    if not (np.isfinite(d).all() and np.isfinite(q).all() and (q > 0).all()):
+        raise ModelError("events", "every event needs a finite diameter and a positive wheel load")
+    mt = paper.modal_test() if modal_test is None else modal_test
+    from ..wheel_model import sweep_modes
+    labels = sweep_modes("measured").labels
+    table2 = {str(x) for x in mt["mode"].values}
+    measured = np.array([lab in table2 for lab in labels])
+    grid = model.creepage_grid()
+    key = _key(d, q, v, model, int(n_samples), int(seed), f_max, squeal_band)
+    path = cache_dir() / f"bank_{key}.npz"
+    manifest = path.with_suffix(".json")
+    inputs = draw_inputs(model, d.size, int(n_samples), measured, seed)
+    if cache:
+        hit = _load_cached(path, manifest)
+        if hit is not None:
+            z, meta = hit
+            return RunBank(ids, d, q, v, tuple(meta["modes"]), z["code"], z["frequency"], inputs, grid, 0.0,
+                           str(path))
+    t0 = time.perf_counter()
+    batch = bank_batch(d, q, v, inputs, mt)
+    rows = batch.rows
+    chunks = [np.arange(s, min(rows, s + int(chunk_rows))) for s in range(0, rows, int(chunk_rows))]
+    client = _client_for(scheduler)
+    tasks = [dask.delayed(_run_rows, pure=False)(batch.subset(c), grid, f_max, tuple(squeal_band)) for c in chunks]
+    results, _ = _compute(tasks, chunks, client, scheduler, None)
+    labels_rc = np.concatenate([r[0] for r in results])
+    freq = np.concatenate([r[1] for r in results])
+    base = np.vectorize(base_mode, otypes=[object])(labels_rc).astype(str)
+    found = sorted(set(np.unique(base)) - {STABLE})
+    modes = tuple(found) + (STABLE,)
+    lookup = {m: k for k, m in enumerate(modes)}
+    code = np.vectorize(lookup.__getitem__, otypes=[np.int16])(base).reshape(d.size, int(n_samples), grid.size)
+    freq = freq.reshape(code.shape)
+    elapsed = time.perf_counter() - t0
+    if cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.stem + f".{os.getpid()}.tmp.npz")
+        np.savez_compressed(tmp, code=code, frequency=freq)
+        os.replace(tmp, path)
+        manifest.write_text(json.dumps({"sha256": _sha(path), "modes": list(modes), "n_events": int(d.size),
+                                        "n_samples": int(n_samples), "seed": int(seed),
+                                        "uncertainty": model.file, "elapsed_s": elapsed}))
+    return RunBank(ids, d, q, v, modes, code, freq, inputs, grid, elapsed, str(path) if cache else "")
+
+
+# ------------------------------------------------------------------------------------------------ reweighting
+@dataclass(frozen=True, eq=False)
+class Predictive:
+    """Predictive mode probabilities of the bank's events at one hyperparameter vector.
+
+    Attributes
+    ----------
+    modes : tuple of str
+        Mode labels, ``"stable"`` last.
+    probability : numpy.ndarray
+        (E, M) P(mode | event, theta) [1]; rows sum to 1.
+    se : numpy.ndarray
+        (E, M) its sampling (importance-sampling) standard error [1].
+    ess : numpy.ndarray
+        (E,) Kish effective sample size of the importance weights.
+    mode_frequency : numpy.ndarray
+        (E, M) predicted frequency [Hz] of each mode where it dominates (NaN: never).
+    theta : numpy.ndarray
+        The hyperparameters.
+    """
+
+    modes: tuple
+    probability: np.ndarray
+    se: np.ndarray
+    ess: np.ndarray
+    mode_frequency: np.ndarray
+    theta: np.ndarray
+
+
+def log_weights(bank: RunBank, model: UncertaintyModel, theta) -> np.ndarray:
+    """Log importance weights (unnormalised) of the bank's samples at theta.
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs.
+    model : UncertaintyModel
+        The uncertainty model.
+    theta : array_like
+        (k,) hyperparameters.
+
+    Returns
+    -------
+    numpy.ndarray
+        (E, S) log weights.
+    """
+    theta = np.asarray(theta, float)
+    lw = np.zeros(bank.code.shape[:2])
+    for inp, hyp in CALIBRATED.items():
+        x = bank.inputs[inp]
+        lw += model.input_logpdf(inp, x, theta[model.index(hyp)]) - model.proposal_logpdf(inp, x)
+    return lw
+
+
+def normalised_weights(bank: RunBank, model: UncertaintyModel, theta) -> np.ndarray:
+    """Self-normalised importance weights per event (rows sum to 1).
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs.
+    model : UncertaintyModel
+        The uncertainty model.
+    theta : array_like
+        (k,) hyperparameters.
+
+    Returns
+    -------
+    numpy.ndarray
+        (E, S) weights.
+    """
+    lw = log_weights(bank, model, theta)
+    lw -= lw.max(axis=1, keepdims=True)
+    w = np.exp(lw)
+    return w / w.sum(axis=1, keepdims=True)
+
+
+def predictive(bank: RunBank, model: UncertaintyModel, theta) -> Predictive:
+    """P(mode | event, theta) by importance reweighting of the bank (module doc).
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs.
+    model : UncertaintyModel
+        The uncertainty model.
+    theta : array_like
+        (k,) hyperparameters.
+
+    Returns
+    -------
+    Predictive
+        Probabilities, their standard errors, the ESS and the per-mode frequencies.
+    """
+    theta = np.asarray(theta, float)
+    w = normalised_weights(bank, model, theta)                   # (E, S)
+    qc = model.creepage_weights(theta)                           # (C,)
+    E, S, C = bank.code.shape
+    M = len(bank.modes)
+    onehot_w = np.zeros((E, S, M))
+    idx_e, idx_s = np.meshgrid(np.arange(E), np.arange(S), indexing="ij")
+    for c in range(C):
+        np.add.at(onehot_w, (idx_e, idx_s, bank.code[:, :, c]), qc[c])
+    h = onehot_w                                                  # (E, S, M): creepage share per sample
+    P = np.einsum("es,esm->em", w, h)
+    se = np.sqrt(np.einsum("es,esm->em", w * w, (h - P[:, None, :]) ** 2))
+    f = np.nan_to_num(bank.frequency.astype(float))
+    fw = np.zeros((E, M))
+    for c in range(C):
+        np.add.at(fw, (idx_e, bank.code[:, :, c]), w * qc[c] * f[:, :, c])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mf = np.where(P > 0, fw / P, np.nan)
+    mf[:, -1] = np.nan
+    return Predictive(bank.modes, P, se, kish_ess(w), mf, theta)
