@@ -14,16 +14,17 @@ def model():
     return load_uncertainty()
 
 
-def _fake_bank(model, E=30, S=256, seed=0):
-    """A bank whose 'model' is a known function of the inputs: mode 1 where mu0 > 0.64 and the creepage is above
-    0.6 %, mode 0 elsewhere except the unobserved switch, which makes mode 2 at high creepage."""
+def _fake_bank(model, E=30, S=256, seed=0, slope=0.0):
+    """A bank whose 'model' is a known function of the inputs: mode 1 where mu0 > 0.64 + slope (D - 0.893 m) and
+    the creepage is above 0.6 %, mode 0 elsewhere except the unobserved switch, which makes mode 2 at high
+    creepage.  Diameters 870-916 mm."""
     inputs = draw_inputs(model, E, S, np.array([True, False]), seed)
     g = model.creepage_grid()
+    d = np.linspace(0.870, 0.916, E)
     code = np.zeros((E, S, g.size), np.int16)
-    code[(inputs["mu0"] > 0.64)[..., None] & (g > 0.006)[None, None, :]] = 1
+    code[(inputs["mu0"] > 0.64 + slope * (d[:, None] - 0.893))[..., None] & (g > 0.006)[None, None, :]] = 1
     code[(inputs["unobserved"] > 0.5)[..., None] & (g > 0.02)[None, None, :]] = 2
     freq = np.where(code == 1, 4000.0, 3000.0).astype(np.float32)
-    d = np.full(E, 0.9)
     return RunBank(np.array([f"e{i}" for i in range(E)]), d, np.full(E, 20e3), np.full(E, 16.7),
                    ("a", "b", "c", "stable"), code, freq, inputs, g)
 

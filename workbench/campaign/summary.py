@@ -88,6 +88,10 @@ def headline_text(result) -> str:
             f"permutation p-value: accuracy {h['permutation_p_accuracy']:.3g}, log-loss "
             f"{h['permutation_p_log_loss']:.3g}",
         ]
+    cal = getattr(result, "calibration", None)
+    if cal is not None:
+        from .calibrated import calibration_headline
+        lines.append("calibrated model: " + calibration_headline(cal))
     for w in result.warnings:
         lines.append(f"warning: {w}")
     return "\n".join(lines)
@@ -102,7 +106,14 @@ def _campaign_lines(result) -> list[str]:
                  "synthetic: every score below validates the pipeline, not the squeal model against the field.")
     else:
         L.append(f"Campaign: {sel.source} (not flagged synthetic).")
-    L += ["", f"# Squeal model validation, wheel type {sel.wheel_type}", "",
+    L += ["", f"# Squeal model validation, wheel type {sel.wheel_type}", ""]
+    cal = getattr(result, "calibration", None)
+    if cal is not None:
+        from .calibrated import calibration_headline
+        L += [f"**Calibrated model:** {calibration_headline(cal)} The forward model of one parameter set is scored "
+              "below (the rows 'model'); the calibration, its posterior and what it cannot explain are in "
+              "calibration/summary.md.", ""]
+    L += [
           f"- events of type {sel.wheel_type}: {sel.n_events}; assigned: {int(result.events['assigned'].sum())}; "
           f"modelled: {int(result.events['modelled'].sum())}; scored: {result.headline.get('n_scored', 0)}",
           "- assigned modes: " + ", ".join(f"{m} {int(n)}" for m, n in result.assigned.counts.items()),

@@ -62,7 +62,8 @@ from .summary import headline_text, score_of, summary_markdown
 
 __all__ = ["validate", "ValidationResult", "ValidationWarning", "select_step", "SelectResult", "assign_step",
            "AssignResult", "regress_step", "RegressResult", "model_step", "ModelResult", "score_step", "ScoreResult",
-           "hypotheses_step", "HypothesesResult", "write_step", "class_probabilities", "headline_text",
+           "hypotheses_step", "HypothesesResult", "calibration_step", "write_step", "class_probabilities",
+           "headline_text",
            "DEFAULT_EVENTS", "DEFAULT_WHEEL_LOADS", "DEFAULT_MODAL_TEST", "OTHER", "SQUEAL_LOAD_RANGE"]
 
 DEFAULT_EVENTS = datasets.path("synthetic/campaign_events.csv")   # shipped data, hash-checked
@@ -681,6 +682,8 @@ class ValidationResult:
         Step 6.
     files : tuple of pathlib.Path
         Step 7: what was written (empty without ``out``).
+    calibration : CalibrationResult or None
+        The calibrated model (:func:`calibration_step`), None when not run.
     """
 
     selected: SelectResult
@@ -690,11 +693,13 @@ class ValidationResult:
     scored: ScoreResult
     tested: HypothesesResult
     files: tuple[Path, ...] = ()
+    calibration: object = None
 
     @property
     def steps(self) -> tuple:
-        """The step results in order (selected, assigned, regressed, models..., scored, tested)."""
-        return (self.selected, self.assigned, self.regressed, *self.models, self.scored, self.tested)
+        """The step results in order (selected, assigned, regressed, models..., scored, tested, calibration)."""
+        cal = (self.calibration,) if self.calibration is not None else ()
+        return (self.selected, self.assigned, self.regressed, *self.models, self.scored, self.tested, *cal)
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -737,6 +742,55 @@ class ValidationResult:
         return summary_markdown(self)
 
 
+def calibration_step(selected: SelectResult, scored: ScoreResult, *, uncertainty=None, n_samples: int = 64,
+                     scheduler="threads", mcmc: bool = True, n_boot: int = 1000, n_permutations: int = 999,
+                     seed: int = 0, cache: bool = True):
+    """Step 6b: calibrate the uncertainty model to the scored events (:func:`.calibrated.calibrate_step`).
+
+    The forward model's class probabilities of the score step are the comparison row ``forward``; the folds,
+    covariates and bootstrap of the baselines are those of the score step (same seed), so the baseline rows are
+    the same numbers.
+
+    Parameters
+    ----------
+    selected : SelectResult
+        Step 1.
+    scored : ScoreResult
+        Step 5 (the scored events, classes and the forward probabilities).
+    uncertainty : str, pathlib.Path, UncertaintyModel or None
+        The uncertainty file (default the shipped one).
+    n_samples : int
+        Input samples per event of the run bank.
+    scheduler : str or distributed.Client
+        Dask scheduler of the run bank.
+    mcmc : bool
+        Run emcee after the MAP + Laplace fit.
+    n_boot, n_permutations : int
+        Bootstrap replicates and permutations.
+    seed : int
+        Seed.
+    cache : bool
+        Use the run bank's disk cache.
+
+    Returns
+    -------
+    CalibrationResult or None
+        None with fewer than 10 scored events (a warning is then recorded by the caller).
+    """
+    from .calibrated import calibrate_step
+    sc = scored.scored
+    if len(sc) < 10:
+        return None
+    pos = {e: i for i, e in enumerate(selected.ids)}
+    ev = selected.events.isel(event=[pos[e] for e in sc["event_id"].astype(str)])
+    covariates = sc[["diameter [m]", "wheel_load [N]"]].reset_index(drop=True)
+    forward = sc[[f"p {c}" for c in scored.classes]].to_numpy(float)
+    return calibrate_step(ev, sc["assigned_mode"].astype(str).tolist(), sc["frequency [Hz]"].to_numpy(float),
+                          model=uncertainty, forward=forward, classes=scored.classes, covariates=covariates,
+                          n_samples=n_samples, seed=seed, scheduler=scheduler, mcmc=mcmc, n_boot=n_boot,
+                          n_permutations=n_permutations, cache=cache)
+
+
 def write_step(result: ValidationResult, out, wheel_loads=None) -> tuple[Path, ...]:
     """Step 7: write the report directory (module doc).
 
@@ -756,13 +810,21 @@ def write_step(result: ValidationResult, out, wheel_loads=None) -> tuple[Path, .
     """
     wl = wheel_loads if wheel_loads is not None else DEFAULT_WHEEL_LOADS
     wl = wl if isinstance(wl, xr.Dataset) else load_wheel_loads(wl)
-    return _write_files(result, out, wl, SQUEAL_LOAD_RANGE)
+    files = _write_files(result, out, wl, SQUEAL_LOAD_RANGE)
+    if result.calibration is not None:
+        from .calibrated import write_calibration
+        from .summary import headline_text as _ht
+        forward = _ht(replace(result, calibration=None)).splitlines()
+        files += write_calibration(result.calibration, Path(out) / "calibration", synthetic=result.synthetic,
+                                   forward_headline=" ".join(x.strip() for x in forward if "log-loss" in x))
+    return files
 
 
 def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str = "sweep", scheduler="threads",
              n_creepage: int = 41, prior=None, modal_test=None, wheel_loads=None, load_method: str = "power",
              fe_slopes: bool = True, n_boot: int = 1000, n_permutations: int = 999, seed: int = 0,
-             progress: bool = True, on_bad: str = "warn") -> ValidationResult:
+             progress: bool = True, on_bad: str = "warn", calibrate: bool = True, uncertainty=None,
+             n_samples: int = 64, mcmc: bool = True, cache: bool = True) -> ValidationResult:
     """Validate the squeal model against a field campaign: the steps of the module doc, composed.
 
     Parameters
@@ -799,6 +861,17 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str =
         Progress bar on stderr during the model runs.
     on_bad : str
         ``"warn"`` (leave bad events out, warn) or ``"error"``.
+    calibrate : bool
+        Also calibrate the uncertainty model to the scored events (:func:`calibration_step`; its files go to
+        ``out/calibration``); the forward model's outputs are unchanged by it.
+    uncertainty : str, pathlib.Path or None
+        The uncertainty file of the calibration (default ``data/campaign/uncertainty.toml``).
+    n_samples : int
+        Input samples per event of the calibration's run bank.
+    mcmc : bool
+        Run emcee after the calibration's MAP + Laplace fit.
+    cache : bool
+        Use the run bank's disk cache.
 
     Returns
     -------
@@ -819,6 +892,10 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str =
     scored = score_step(selected, assigned, [model], n_boot=n_boot, n_permutations=n_permutations, seed=seed)
     tested = hypotheses_step(scored, seed=seed)
     result = ValidationResult(selected, assigned, regressed, (model,), scored, tested)
+    if calibrate:
+        cal = calibration_step(selected, scored, uncertainty=uncertainty, n_samples=n_samples, scheduler=scheduler,
+                               mcmc=mcmc, n_boot=n_boot, n_permutations=n_permutations, seed=seed, cache=cache)
+        result = replace(result, calibration=cal)
     if out is not None:
         result = replace(result, files=write_step(result, out, wheel_loads))
     for w in result.warnings:

@@ -42,7 +42,18 @@ def register(sub) -> None:
                    help="fail on bad events (NaN loads, diameters outside the FE sweep range) instead of leaving "
                         "them out")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-calibrate", action="store_true",
+                   help="forward model only: skip the calibration (out/calibration)")
+    from .calibrate import add_calibration_options
+    add_calibration_options(p, on_by_default=True)
     p.set_defaults(func=run)
+
+
+def _uncertainty(args):
+    if args.no_calibrate:
+        return None
+    from ..campaign.uncertainty import load_uncertainty
+    return load_uncertainty(args.uncertainty)      # a bad file fails here, before the long work (exit 2)
 
 
 def run(args) -> int:
@@ -51,7 +62,9 @@ def run(args) -> int:
     res = validate(args.events, wheel_type=args.wheel_type, out=args.out, modal_model=args.modal_model,
                    scheduler=args.scheduler, n_creepage=args.n_creepage, wheel_loads=args.wheel_loads,
                    load_method=args.load_method, n_boot=args.n_boot, n_permutations=args.n_permutations,
-                   on_bad="error" if args.strict else "warn", progress=not args.no_progress)
+                   on_bad="error" if args.strict else "warn", progress=not args.no_progress,
+                   calibrate=not args.no_calibrate, uncertainty=_uncertainty(args), n_samples=args.n_samples,
+                   mcmc=not args.no_mcmc, cache=not args.no_cache)
     print(headline_text(res))
     print(f"wrote {len(res.files)} files to {args.out} (summary: {args.out / 'summary.md'})")
     return 0

@@ -1,0 +1,80 @@
+"""Calibration on a bank whose model is known: the MAP recovers the hyperparameter that decides the mode, the
+posterior table says it moved, emcee's diagnostics are computed, held-out scores beat the baselines, the Sobol
+indices name the input that decides the mode."""
+import numpy as np
+import pytest
+
+from tests.campaign.test_runbank import _fake_bank
+from workbench.campaign.calibration import (Likelihood, class_matrix, cross_validate, fit_map, laplace_draws,
+                                            posterior_table, sample_posterior, simulate_observed, sobol_indices)
+from workbench.campaign.scoring import log_loss, majority_baseline
+from workbench.campaign.uncertainty import load_uncertainty
+
+
+@pytest.fixture(scope="module")
+def setup():
+    model = load_uncertainty()
+    bank = _fake_bank(model, E=150, S=128, seed=3, slope=4.0)
+    truth = model.prior_median()
+    truth[model.index("mu0")] = 0.70
+    obs, freq = simulate_observed(bank, model, truth, seed=5)
+    return model, bank, truth, tuple(obs)
+
+
+def test_likelihood_prefers_truth(setup):
+    model, bank, truth, obs = setup
+    like = Likelihood(bank, model, obs, None, None)
+    far = truth.copy()
+    far[model.index("mu0")] = 0.56
+    assert like.log_posterior(truth) > like.log_posterior(far) + 5
+
+
+def test_map_laplace_recovers_mu0(setup):
+    model, bank, truth, obs = setup
+    like = Likelihood(bank, model, obs, None, None)
+    fit = fit_map(like, n_starts=3)
+    draws, ess = laplace_draws(like, fit, 1000)
+    j = model.index("mu0")
+    lo, hi = np.percentile(draws[:, j], [0.5, 99.5])      # one campaign: the 99 % interval (SBC checks 95 %)
+    assert lo < 0.70 < hi and hi - lo < 0.15
+    tab = posterior_table(model, draws, "MAP + Laplace")
+    row = tab.set_index("parameter").loc["mu0"]
+    assert bool(row["moved"]) and row["prior_median"] == pytest.approx(0.64, abs=1e-6)
+    assert ess > 20
+
+
+def test_emcee_diagnostics(setup):
+    model, bank, truth, obs = setup
+    like = Likelihood(bank, model, obs, None, None)
+    fit = fit_map(like, n_starts=2)
+    post = sample_posterior(like, fit, n_walkers=18, n_steps=400)
+    assert post.theta.shape[1] == len(model.hyper)
+    assert np.isfinite(post.rhat).all() and np.isfinite(post.ess).all() and 0 < post.acceptance < 1
+    assert np.isfinite(post.autocorrelation).all() and (post.autocorrelation >= 1).all()
+    # two independent computations of the same posterior: emcee and the importance-corrected Laplace draws
+    j = model.index("mu0")
+    lap, _ = laplace_draws(like, fit, 1000)
+    lo, hi = np.percentile(lap[:, j], [2.5, 97.5])
+    assert abs(np.median(post.theta[:, j]) - np.median(lap[:, j])) < 0.5 * (hi - lo)
+
+
+def test_cross_validation_beats_majority(setup):
+    model, bank, truth, obs = setup
+    classes = ("a", "b", "c", "other", "stable")
+    y = np.array([classes.index(o) for o in obs])
+    from workbench.campaign.scoring import stratified_folds
+    folds = stratified_folds(y, 5, 0)
+    held, fits = cross_validate(bank, model, obs, folds, n_starts=2)
+    P = class_matrix(held, classes)
+    assert np.allclose(P.sum(axis=1), 1) and len(fits) == 5
+    maj = majority_baseline(np.array(obs, dtype=object), classes, n_splits=5, seed=0)
+    assert log_loss(np.array(obs, dtype=object), P, classes) < log_loss(np.array(obs, dtype=object),
+                                                                        maj.probabilities, classes)
+
+
+def test_sobol_names_the_deciding_input(setup):
+    model, bank, truth, obs = setup
+    S = sobol_indices(bank, model, truth, ["b"], n_rows=4096)
+    # the fake model's mode b depends on mu0, the creepage and (through the threshold) the diameter only
+    top = S[S["mode"] == "b"].sort_values("S1", ascending=False)["input"].iloc[:3].tolist()
+    assert set(top) == {"mu0", "creepage", "diameter"}

@@ -1,0 +1,687 @@
+"""Calibration of the uncertainty model's hyperparameters against a campaign, on the run bank.
+
+Likelihood.  For event i with assigned mode y_i and measured frequency f_i (:class:`Likelihood`)::
+
+    L_i(theta) = sum_s w_is(theta) sum_c q_c(theta) [mode(i, s, c) = y_i] N(f_i; f_isc, sigma_f)
+
+(the run bank's importance weights and creepage quadrature, :mod:`.runbank`); without frequencies (or
+``frequency_sd=None``) the normal factor is left out.  ``sigma_f`` is the campaign's frequency scatter about the
+model's crossing frequency (measurement, the travelling-wave split n Omega / 2 pi, the frequency error inputs).
+``L_i`` is floored at ``scoring.LOG_LOSS_FLOOR`` (1e-15), as the log-loss is: an event whose mode no sample
+produces contributes the same constant for every theta and does not move the fit.
+
+Fits (all in the unconstrained coordinates ``z = logit((theta - low) / (high - low))``, whose Jacobian is in the
+density):
+
+* :func:`fit_map`: maximum a posteriori (multi-start Powell, derivative-free, from the prior median and prior
+  quantiles) and a Laplace approximation
+  (normal at the mode with the inverse finite-difference Hessian of the log posterior in z) -- an approximation,
+  stated as such in every table it produces;
+* :func:`sample_posterior`: an affine-invariant ensemble MCMC (emcee, Foreman-Mackey et al. 2013) with diagnostics:
+  integrated autocorrelation times (emcee), split R-hat and bulk ESS (arviz, walkers as chains).
+
+:func:`cross_validate`: K-fold (the stratified folds of ``scoring.stratified_folds``, the baselines' folds): the
+MAP + Laplace fit on the training folds, the held-out events' posterior-predictive probabilities (averaged over
+Laplace draws).  :func:`posterior_table`: per parameter the prior, its median and 95 % interval, the posterior
+median and 95 % interval, and whether the campaign moved it.  :func:`sobol_indices`: first-order Sobol indices
+(SALib RBD-FAST, which takes any sample) of the dominant-mode indicator of each mode to each input, on the bank's
+rows resampled with their importance weights at the calibrated theta (diameter, wheel load and creepage are
+inputs too).
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy import optimize, special
+
+from ..errors import ModelError
+from .runbank import Predictive, RunBank, log_weights, predictive
+from .scoring import LOG_LOSS_FLOOR
+from .uncertainty import UncertaintyModel
+
+__all__ = ["simulate_observed", "Likelihood", "MapFit", "PosteriorSample", "fit_map", "sample_posterior", "laplace_draws", "cross_validate",
+           "posterior_table", "sobol_indices", "to_unconstrained", "from_unconstrained", "DEFAULT_FREQUENCY_SD",
+           "class_matrix"]
+
+#: Campaign frequency scatter about the model's crossing frequency [Hz] (module doc).
+DEFAULT_FREQUENCY_SD = 25.0
+
+
+def to_unconstrained(model: UncertaintyModel, theta) -> np.ndarray:
+    """``z = logit((theta - low) / (high - low))``.
+
+    Parameters
+    ----------
+    model : UncertaintyModel
+        Bounds.
+    theta : array_like
+        (..., k) hyperparameters strictly inside the bounds.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    b = model.bounds
+    u = (np.asarray(theta, float) - b[:, 0]) / (b[:, 1] - b[:, 0])
+    return special.logit(np.clip(u, 1e-9, 1 - 1e-9))
+
+
+def from_unconstrained(model: UncertaintyModel, z) -> np.ndarray:
+    """The inverse of :func:`to_unconstrained`.
+
+    Parameters
+    ----------
+    model : UncertaintyModel
+        Bounds.
+    z : array_like
+        (..., k) unconstrained coordinates.
+
+    Returns
+    -------
+    numpy.ndarray
+        theta inside the bounds.
+    """
+    b = model.bounds
+    return b[:, 0] + special.expit(np.asarray(z, float)) * (b[:, 1] - b[:, 0])
+
+
+def _log_jacobian(model, z):
+    z = np.asarray(z, float)
+    b = model.bounds
+    s = special.expit(z)
+    return np.sum(np.log(np.maximum(s * (1 - s), 1e-300)) + np.log(b[:, 1] - b[:, 0]), axis=-1)
+
+
+@dataclass(frozen=True, eq=False)
+class Likelihood:
+    """The campaign likelihood of the hyperparameters on a run bank (module doc).
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs of the calibration events.
+    model : UncertaintyModel
+        The uncertainty model.
+    observed : sequence of str
+        Assigned mode per event of the bank.
+    frequency : array_like, optional
+        Measured frequency [Hz] per event (NaN: no frequency term for the event).
+    frequency_sd : float or None
+        sigma_f [Hz]; None leaves the frequency term out.
+    """
+
+    bank: RunBank
+    model: UncertaintyModel
+    observed: tuple
+    frequency: np.ndarray | None = None
+    frequency_sd: float | None = DEFAULT_FREQUENCY_SD
+    _B: np.ndarray = field(default=None, repr=False)
+
+    def __post_init__(self):
+        obs = tuple(str(x) for x in self.observed)
+        if len(obs) != self.bank.code.shape[0]:
+            raise ModelError("observed", f"one mode per event of the bank ({self.bank.code.shape[0]}), got {len(obs)}")
+        col = {m: k for k, m in enumerate(self.bank.modes)}
+        y = np.array([col.get(m, -1) for m in obs])
+        B = (self.bank.code == y[:, None, None]).astype(np.float32)
+        if self.frequency is not None and self.frequency_sd is not None:
+            f = np.asarray(self.frequency, float)
+            s = float(self.frequency_sd)
+            if not s > 0:
+                raise ModelError("frequency_sd", f"must be > 0 Hz, got {s!r}")
+            d = (self.bank.frequency - f[:, None, None]) / s
+            g = np.exp(-0.5 * np.nan_to_num(d, nan=np.inf) ** 2) / (s * math.sqrt(2 * math.pi))
+            B = np.where(np.isfinite(f)[:, None, None], B * g, B).astype(np.float32)
+        object.__setattr__(self, "observed", obs)
+        object.__setattr__(self, "_B", B)
+
+    @property
+    def n_events(self) -> int:
+        """Events in the likelihood."""
+        return len(self.observed)
+
+    def per_event(self, theta) -> np.ndarray:
+        """log L_i(theta) per event (floored, module doc).
+
+        Parameters
+        ----------
+        theta : array_like
+            (k,) hyperparameters.
+
+        Returns
+        -------
+        numpy.ndarray
+            (E,) log likelihoods.
+        """
+        theta = np.asarray(theta, float)
+        lw = log_weights(self.bank, self.model, theta)
+        lw -= lw.max(axis=1, keepdims=True)
+        w = np.exp(lw)
+        w /= w.sum(axis=1, keepdims=True)
+        q = self.model.creepage_weights(theta).astype(np.float32)
+        L = np.einsum("es,es->e", w, self._B @ q)
+        return np.log(np.maximum(L, LOG_LOSS_FLOOR))
+
+    def log_posterior(self, theta) -> float:
+        """log prior + log likelihood of theta (-inf outside the bounds).
+
+        Parameters
+        ----------
+        theta : array_like
+            (k,) hyperparameters.
+
+        Returns
+        -------
+        float
+        """
+        lp = float(self.model.prior_logpdf(theta))
+        if not np.isfinite(lp):
+            return -np.inf
+        return lp + float(self.per_event(theta).sum())
+
+    def log_density_z(self, z) -> float:
+        """The log posterior density in the unconstrained coordinates (with the transform's Jacobian).
+
+        Parameters
+        ----------
+        z : array_like
+            (k,) unconstrained coordinates.
+
+        Returns
+        -------
+        float
+        """
+        z = np.asarray(z, float)
+        if not np.isfinite(z).all() or np.abs(z).max() > 30:
+            return -np.inf
+        return self.log_posterior(from_unconstrained(self.model, z)) + float(_log_jacobian(self.model, z))
+
+
+def simulate_observed(bank: RunBank, model: UncertaintyModel, theta, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """A campaign drawn from the bank's model at theta: per event one input sample (by its importance weight) and
+    one creepage (by its quadrature weight), its dominant mode and frequency.
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs.
+    model : UncertaintyModel
+        The uncertainty model.
+    theta : array_like
+        (k,) hyperparameters (the truth of the simulated campaign).
+    seed : int
+        Seed.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (mode label per event, frequency [Hz] per event, NaN where stable).
+    """
+    from .runbank import normalised_weights
+    rng = np.random.default_rng(seed)
+    w = normalised_weights(bank, model, theta)
+    q = model.creepage_weights(theta)
+    E = w.shape[0]
+    s = np.array([rng.choice(w.shape[1], p=w[i]) for i in range(E)])
+    c = rng.choice(q.size, size=E, p=q / q.sum())
+    code = bank.code[np.arange(E), s, c]
+    return np.array([bank.modes[k] for k in code], dtype=object), bank.frequency[np.arange(E), s, c].astype(float)
+
+
+# ------------------------------------------------------------------------------------------------ MAP + Laplace
+@dataclass(frozen=True, eq=False)
+class MapFit:
+    """Maximum a posteriori fit with its Laplace approximation (in the unconstrained coordinates).
+
+    Attributes
+    ----------
+    theta : numpy.ndarray
+        The MAP hyperparameters.
+    z : numpy.ndarray
+        Its unconstrained coordinates.
+    covariance : numpy.ndarray
+        Laplace covariance in z (inverse negative Hessian; pseudo-inverse on flat directions).
+    log_posterior : float
+        Log posterior density at the MAP.
+    converged : bool
+        The optimiser's success flag.
+    n_evaluations : int
+        Log-posterior evaluations used.
+    """
+
+    theta: np.ndarray
+    z: np.ndarray
+    covariance: np.ndarray
+    log_posterior: float
+    converged: bool
+    n_evaluations: int
+
+    def draws(self, model: UncertaintyModel, n: int = 2000, seed: int = 0) -> np.ndarray:
+        """Hyperparameters drawn from the Laplace approximation (mapped back into the bounds).
+
+        Parameters
+        ----------
+        model : UncertaintyModel
+            Bounds.
+        n : int
+            Draws.
+        seed : int
+            Seed.
+
+        Returns
+        -------
+        numpy.ndarray
+            (n, k) theta.
+        """
+        rng = np.random.default_rng(seed)
+        z = rng.multivariate_normal(self.z, self.covariance, size=int(n), method="eigh")
+        return from_unconstrained(model, z)
+
+
+def _hessian(f, x, h=1e-2):
+    k = x.size
+    H = np.zeros((k, k))
+    f0 = f(x)
+    for i in range(k):
+        for j in range(i, k):
+            ei, ej = np.eye(k)[i] * h, np.eye(k)[j] * h
+            if i == j:
+                H[i, i] = (f(x + ei) - 2 * f0 + f(x - ei)) / h ** 2
+            else:
+                H[i, j] = H[j, i] = (f(x + ei + ej) - f(x + ei - ej) - f(x - ei + ej) + f(x - ei - ej)) / (4 * h * h)
+    return H
+
+
+def fit_map(like: Likelihood, *, n_starts: int = 6, seed: int = 0, max_cov: float = 4.0) -> MapFit:
+    """MAP of the hyperparameters and the Laplace approximation (module doc).
+
+    Parameters
+    ----------
+    like : Likelihood
+        The likelihood.
+    n_starts : int
+        Optimiser starts: the prior median and prior quantiles from a scrambled Sobol sequence.
+    seed : int
+        Seed of the starts.
+    max_cov : float
+        Cap of the Laplace variance per direction in z (a flat direction -- the campaign says nothing -- gets
+        this variance, about the prior's spread in z).
+
+    Returns
+    -------
+    MapFit
+        The fit.
+    """
+    from scipy.stats import qmc
+    model = like.model
+    count = [0]
+
+    def neg(z):
+        count[0] += 1
+        v = like.log_density_z(z)
+        return 1e30 if not np.isfinite(v) else -v
+    starts = [to_unconstrained(model, model.prior_median())]
+    if n_starts > 1:
+        u = qmc.Sobol(len(model.hyper), scramble=True, seed=seed).random(max(1, n_starts - 1))
+        starts += [to_unconstrained(model, t) for t in model.prior_sample(0.1 + 0.8 * u)]
+    best = None
+    for z0 in starts:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            r = optimize.minimize(neg, z0, method="Powell", options={"maxiter": 4000, "xtol": 1e-3, "ftol": 1e-6})
+        if best is None or r.fun < best.fun:
+            best = r
+    z = np.clip(best.x, -12, 12)
+    H = _hessian(lambda x: -neg(x), z)
+    vals, vecs = np.linalg.eigh(-0.5 * (H + H.T))
+    var = np.where(vals > 1.0 / max_cov, 1.0 / np.maximum(vals, 1e-12), max_cov)
+    cov = (vecs * var) @ vecs.T
+    return MapFit(from_unconstrained(model, z), z, cov, float(-best.fun), bool(best.success), count[0])
+
+
+def laplace_draws(like: Likelihood, fit: MapFit, n: int = 2000, *, inflate: float = 2.0, seed: int = 0,
+                  n_proposal: int | None = None) -> tuple[np.ndarray, float]:
+    """Posterior draws from the Laplace approximation corrected by importance resampling.
+
+    Proposal: a multivariate t (4 degrees of freedom) in z with the Laplace covariance times ``inflate``; each
+    proposal draw is weighted by exact posterior / proposal density (the exact log posterior of
+    :meth:`Likelihood.log_density_z`), and ``n`` draws are resampled with these weights (sampling importance
+    resampling, Rubin 1988).  Where the Laplace approximation is good the weights are even; where it is not (a
+    parameter the campaign does not constrain, whose posterior is the prior) the correction repairs it.
+
+    Parameters
+    ----------
+    like : Likelihood
+        The likelihood.
+    fit : MapFit
+        The MAP + Laplace fit.
+    n : int
+        Draws returned.
+    inflate : float
+        Covariance inflation of the proposal.
+    seed : int
+        Seed.
+    n_proposal : int, optional
+        Proposal draws (default 2 n).
+
+    Returns
+    -------
+    tuple
+        ((n, k) theta draws, Kish ESS of the importance weights).
+    """
+    from scipy import stats
+    rng = np.random.default_rng(seed)
+    k = fit.z.size
+    m = int(n_proposal or 2 * n)
+    cov = inflate * fit.covariance
+    t = stats.multivariate_t(loc=fit.z, shape=cov, df=4, seed=rng)
+    z = np.atleast_2d(t.rvs(size=m))
+    lq = t.logpdf(z)
+    lp = np.array([like.log_density_z(x) for x in z])
+    lw = np.where(np.isfinite(lp), lp - lq, -np.inf)
+    lw -= lw.max()
+    w = np.exp(lw)
+    w /= w.sum()
+    ess = float(1.0 / np.sum(w * w))
+    pick = rng.choice(m, size=int(n), p=w)
+    del k
+    return from_unconstrained(like.model, z[pick]), ess
+
+
+# ------------------------------------------------------------------------------------------------ MCMC
+@dataclass(frozen=True, eq=False)
+class PosteriorSample:
+    """An emcee posterior sample with its diagnostics.
+
+    Attributes
+    ----------
+    theta : numpy.ndarray
+        (n, k) draws after burn-in and thinning, walkers pooled.
+    chains : numpy.ndarray
+        (walkers, steps, k) the kept chain in theta.
+    autocorrelation : numpy.ndarray
+        (k,) integrated autocorrelation time [steps] per parameter (emcee).
+    rhat : numpy.ndarray
+        (k,) split R-hat (arviz, walkers as chains).
+    ess : numpy.ndarray
+        (k,) bulk effective sample size (arviz).
+    acceptance : float
+        Mean acceptance fraction.
+    n_steps, burn : int
+        Steps run and steps discarded.
+    """
+
+    theta: np.ndarray
+    chains: np.ndarray
+    autocorrelation: np.ndarray
+    rhat: np.ndarray
+    ess: np.ndarray
+    acceptance: float
+    n_steps: int
+    burn: int
+
+
+def sample_posterior(like: Likelihood, start: MapFit | None = None, *, n_walkers: int = 24, n_steps: int = 1500,
+                     burn: int | None = None, seed: int = 0) -> PosteriorSample:
+    """emcee ensemble sampling of the hyperparameter posterior, started around the MAP (module doc).
+
+    Parameters
+    ----------
+    like : Likelihood
+        The likelihood.
+    start : MapFit, optional
+        Where to start (default :func:`fit_map`).
+    n_walkers : int
+        Walkers (>= 2 k).
+    n_steps : int
+        Steps per walker.
+    burn : int, optional
+        Steps discarded (default a third).
+    seed : int
+        Seed.
+
+    Returns
+    -------
+    PosteriorSample
+        Draws and diagnostics.
+    """
+    import emcee
+    model = like.model
+    k = len(model.hyper)
+    n_walkers = max(int(n_walkers), 2 * k + 2)
+    start = fit_map(like, seed=seed) if start is None else start
+    rng = np.random.default_rng(seed)
+    sd = np.sqrt(np.clip(np.diag(start.covariance), 1e-4, 4.0))
+    p0 = start.z + 0.5 * sd * rng.standard_normal((n_walkers, k))
+    sampler = emcee.EnsembleSampler(n_walkers, k, like.log_density_z)
+    sampler.random_state = np.random.RandomState(seed).get_state()
+    sampler.run_mcmc(p0, int(n_steps), progress=False)
+    burn = int(n_steps) // 3 if burn is None else int(burn)
+    chain_z = sampler.get_chain(discard=burn)                  # (steps, walkers, k)
+    chains = from_unconstrained(model, np.swapaxes(chain_z, 0, 1))
+    tau = np.asarray(sampler.get_autocorr_time(discard=burn, tol=0, quiet=True), float)
+    rhat, ess = _arviz_diagnostics(chains, model.names)
+    thin = max(1, int(np.nanmin(tau) // 2)) if np.isfinite(tau).any() else 1
+    flat = chains[:, ::thin].reshape(-1, k)
+    return PosteriorSample(flat, chains, tau, rhat, ess, float(np.mean(sampler.acceptance_fraction)),
+                           int(n_steps), burn)
+
+
+def _arviz_diagnostics(chains: np.ndarray, names) -> tuple[np.ndarray, np.ndarray]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import arviz as az
+        data = az.from_dict(posterior={n: chains[:, :, j] for j, n in enumerate(names)})
+        r = az.rhat(data)
+        e = az.ess(data, method="bulk")
+    return (np.array([float(r[n]) for n in names]), np.array([float(e[n]) for n in names]))
+
+
+# ------------------------------------------------------------------------------------------------ tables
+def class_matrix(pred: Predictive, classes, other: str = "other") -> np.ndarray:
+    """Predictive probabilities collapsed to the scored classes (a mode not among them counts as ``other``).
+
+    Parameters
+    ----------
+    pred : Predictive
+        Predictive probabilities over the bank's modes.
+    classes : sequence of str
+        The scored classes (must contain ``other`` and ``stable``).
+    other : str
+        The class of modes never observed.
+
+    Returns
+    -------
+    numpy.ndarray
+        (E, len(classes)).
+    """
+    classes = list(classes)
+    out = np.zeros((pred.probability.shape[0], len(classes)))
+    for k, m in enumerate(pred.modes):
+        out[:, classes.index(m) if m in classes else classes.index(other)] += pred.probability[:, k]
+    return out
+
+
+def posterior_predictive(bank: RunBank, model: UncertaintyModel, draws: np.ndarray) -> Predictive:
+    """The predictive averaged over hyperparameter draws (probabilities, frequencies; ESS at the draws' median).
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs.
+    model : UncertaintyModel
+        The uncertainty model.
+    draws : numpy.ndarray
+        (n, k) hyperparameter draws.
+
+    Returns
+    -------
+    Predictive
+        ``probability`` the mean over draws; ``se`` the root of the mean sampling variance plus the variance over
+        draws; ``ess`` the smallest over draws per event; ``theta`` the draws' median.
+    """
+    preds = [predictive(bank, model, t) for t in np.atleast_2d(draws)]
+    P = np.mean([p.probability for p in preds], axis=0)
+    var = np.mean([p.se ** 2 for p in preds], axis=0) + np.var([p.probability for p in preds], axis=0)
+    ess = np.min([p.ess for p in preds], axis=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        fw = np.mean([np.nan_to_num(p.mode_frequency) * p.probability for p in preds], axis=0)
+        mf = np.where(P > 0, fw / np.where(P > 0, P, 1), np.nan)
+    mf[:, -1] = np.nan
+    return Predictive(bank.modes, P, np.sqrt(var), ess, mf, np.median(np.atleast_2d(draws), axis=0))
+
+
+def posterior_table(model: UncertaintyModel, draws: np.ndarray, method: str) -> pd.DataFrame:
+    """Per hyperparameter: prior, prior median and 95 % interval, posterior median and 95 % interval, moved or not.
+
+    "moved": the posterior 95 % interval excludes the prior median, or is narrower than half the prior's 95 %
+    interval.  "at_bound": the posterior median lies within 2 % of the declared range of a bound (the campaign
+    pushes the parameter against its declared range).
+
+    Parameters
+    ----------
+    model : UncertaintyModel
+        Priors.
+    draws : numpy.ndarray
+        (n, k) posterior draws.
+    method : str
+        How the draws were made (written into the table: ``emcee`` or ``MAP + Laplace (approximation)``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per hyperparameter.
+    """
+    rows = []
+    draws = np.atleast_2d(draws)
+    for j, h in enumerate(model.hyper):
+        p_lo, p_med, p_hi = (float(h.ppf(u)) for u in (0.025, 0.5, 0.975))
+        q_lo, q_med, q_hi = np.percentile(draws[:, j], [2.5, 50, 97.5])
+        moved = (p_med < q_lo or p_med > q_hi) or (q_hi - q_lo) < 0.5 * (p_hi - p_lo)
+        span = h.high - h.low
+        bound = "low" if q_med - h.low < 0.02 * span else ("high" if h.high - q_med < 0.02 * span else "")
+        rows.append({"parameter": h.name, "prior": h.describe(), "prior_median": p_med, "prior_2.5%": p_lo,
+                     "prior_97.5%": p_hi, "posterior_median": float(q_med), "posterior_2.5%": float(q_lo),
+                     "posterior_97.5%": float(q_hi), "moved": bool(moved), "at_bound": bound, "method": method})
+    return pd.DataFrame(rows)
+
+
+# ------------------------------------------------------------------------------------------------ CV
+def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, frequency=None,
+                   frequency_sd=DEFAULT_FREQUENCY_SD, n_draws: int = 16, n_starts: int = 4,
+                   seed: int = 0) -> tuple[Predictive, list[MapFit]]:
+    """Held-out predictive probabilities: MAP + Laplace on the training folds, predict the held-out fold.
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs of all events.
+    model : UncertaintyModel
+        The uncertainty model.
+    observed : sequence of str
+        Assigned mode per event.
+    folds : array_like of int
+        Fold id per event (e.g. ``scoring.stratified_folds``: the baselines' folds).
+    frequency : array_like, optional
+        Measured frequency [Hz] per event.
+    frequency_sd : float or None
+        sigma_f [Hz] of the frequency term (None: modes only).
+    n_draws : int
+        Laplace draws averaged in each fold's posterior predictive.
+    n_starts : int
+        Optimiser starts per fold.
+    seed : int
+        Seed.
+
+    Returns
+    -------
+    tuple
+        (:class:`Predictive` of every event from the fold that held it out, the per-fold fits).
+    """
+    folds = np.asarray(folds)
+    obs = np.asarray(observed, dtype=object)
+    E, M = bank.code.shape[0], len(bank.modes)
+    P, se, ess, mf = np.zeros((E, M)), np.zeros((E, M)), np.zeros(E), np.full((E, M), np.nan)
+    fits = []
+    f = None if frequency is None else np.asarray(frequency, float)
+    for k in np.unique(folds):
+        test, train = folds == k, folds != k
+        like = Likelihood(bank.subset(np.flatnonzero(train)), model, tuple(obs[train]),
+                          None if f is None else f[train], frequency_sd)
+        fit = fit_map(like, n_starts=n_starts, seed=seed + int(k))
+        fits.append(fit)
+        pp = posterior_predictive(bank.subset(np.flatnonzero(test)), model, fit.draws(model, n_draws, seed + int(k)))
+        P[test], se[test], ess[test], mf[test] = pp.probability, pp.se, pp.ess, pp.mode_frequency
+    return Predictive(bank.modes, P, se, ess, mf, np.median([f_.theta for f_ in fits], axis=0)), fits
+
+
+# ------------------------------------------------------------------------------------------------ Sobol indices
+def sobol_indices(bank: RunBank, model: UncertaintyModel, theta, modes, *, n_rows: int = 8192,
+                  seed: int = 0) -> pd.DataFrame:
+    """First-order Sobol indices of the dominant-mode indicators to each input (module doc).
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs.
+    model : UncertaintyModel
+        The uncertainty model.
+    theta : array_like
+        Hyperparameters at which the inputs are distributed (the calibrated values).
+    modes : sequence of str
+        Modes whose indicator is analysed (others are skipped when never dominant).
+    n_rows : int
+        Rows resampled with the importance weights (and a creepage drawn per row from the log-normal).
+    seed : int
+        Seed.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``mode, input, S1, S1_conf, share`` (share: the mode's probability in the resample).
+    """
+    from SALib.analyze import rbd_fast
+    theta = np.asarray(theta, float)
+    rng = np.random.default_rng(seed)
+    lw = log_weights(bank, model, theta)
+    lw -= lw.max(axis=1, keepdims=True)
+    w = np.exp(lw)
+    w /= w.sum(axis=1, keepdims=True)
+    E, S, C = bank.code.shape
+    flat = (w / E).reshape(-1)
+    pick = rng.choice(E * S, size=int(n_rows), p=flat / flat.sum())
+    qc = model.creepage_weights(theta)
+    cidx = rng.choice(C, size=int(n_rows), p=qc / qc.sum())
+    ei, si = np.divmod(pick, S)
+    from ..wheel_model import sweep_modes
+    labels = list(sweep_modes("measured").labels)
+    X = {"diameter": bank.diameter[ei], "wheel_load": bank.wheel_load[ei], "creepage": bank.creepage[cidx]}
+    for k in ("kh_exponent", "kh_scatter", "mu0", "contact_offset", "mode_0C_mass", "unobserved", "k_s", "speed"):
+        X[k] = bank.inputs[k][ei, si]
+    for lab in ("(2,C)", "(6,R)", "(7,R)", "(6,R)#2"):
+        if lab in labels and bank.inputs["frequency"].shape[2] == len(labels):
+            X[f"frequency {lab}"] = bank.inputs["frequency"][ei, si, labels.index(lab)]
+    names = list(X)
+    A = np.column_stack([X[n] for n in names]) + 1e-12 * rng.standard_normal((int(n_rows), len(names)))
+    problem = {"num_vars": len(names), "names": names,
+               "bounds": [[float(A[:, j].min()), float(A[:, j].max()) + 1e-9] for j in range(len(names))]}
+    code = bank.code[ei, si, cidx]
+    rows = []
+    for m in modes:
+        if m not in bank.modes:
+            continue
+        y = (code == bank.modes.index(m)).astype(float)
+        if y.std() == 0:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            r = rbd_fast.analyze(problem, A, y, seed=seed)
+        for j, n in enumerate(names):
+            rows.append({"mode": m, "input": n, "S1": float(r["S1"][j]), "S1_conf": float(r["S1_conf"][j]),
+                         "share": float(y.mean())})
+    return pd.DataFrame(rows, columns=["mode", "input", "S1", "S1_conf", "share"])

@@ -1,0 +1,73 @@
+"""``workbench calibrate``: the uncertainty model's hyperparameters fitted to a campaign (run bank, MAP + Laplace,
+emcee), the held-out scores against the baselines and the forward model, what the model cannot explain, the
+hypotheses, Sobol indices and figures -> a report directory (written atomically)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def _count(minimum: int):
+    def parse(text: str) -> int:
+        import argparse
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if v < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {v}")
+        return v
+    return parse
+
+
+def add_calibration_options(p, *, on_by_default: bool) -> None:
+    """The options shared by ``calibrate`` and ``validate``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The command's parser.
+    on_by_default : bool
+        Unused marker (both commands calibrate by default).
+    """
+    p.add_argument("--uncertainty", type=Path, default=None,
+                   help="uncertainty model TOML (default: the shipped data/campaign/uncertainty.toml)")
+    p.add_argument("--n-samples", type=_count(16), default=64,
+                   help="input samples per event of the run bank (default 64, at least 16)")
+    p.add_argument("--no-mcmc", action="store_true", help="MAP + Laplace approximation only (no emcee)")
+    p.add_argument("--no-cache", action="store_true", help="do not read or write the run-bank cache")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("calibrate", help="fit the uncertainty model to a campaign and score it on held-out events")
+    p.add_argument("--events", type=Path, required=True, help="events file (CSV/Excel/Parquet, load_events schema)")
+    p.add_argument("--wheel-type", default="A", help="wheel type to model (default A)")
+    p.add_argument("--out", type=Path, required=True, help="report directory (replaced atomically)")
+    p.add_argument("--scheduler", default="threads",
+                   help="dask scheduler: threads (default), processes, sync, or a distributed scheduler address")
+    p.add_argument("--n-boot", type=_count(1), default=1000, help="bootstrap replicates (default 1000)")
+    p.add_argument("--n-permutations", type=_count(1), default=999, help="permutations (default 999)")
+    add_calibration_options(p, on_by_default=True)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..campaign.calibrated import calibration_headline, write_calibration
+    from ..campaign.uncertainty import load_uncertainty
+    from ..campaign.validate import validate
+    from ..io import load_events
+    from ..io.atomic import atomic_output, check_output_dir, input_record
+    out = check_output_dir(args.out)                 # before any work: exit 2 on a bad path
+    events = load_events(args.events)                # DataError -> exit 2
+    um = load_uncertainty(args.uncertainty)
+    res = validate(events, wheel_type=args.wheel_type, out=None, scheduler=args.scheduler, n_boot=args.n_boot,
+                   n_permutations=args.n_permutations, progress=False, calibrate=True, uncertainty=um,
+                   n_samples=args.n_samples, mcmc=not args.no_mcmc, cache=not args.no_cache)
+    if res.calibration is None:
+        print("no calibration: fewer than 10 scored events")
+        return 1
+    inputs = {"events": input_record(args.events), "uncertainty": input_record(um.file)}
+    with atomic_output(out, command="calibrate", inputs=inputs) as tmp:
+        files = write_calibration(res.calibration, tmp, synthetic=res.synthetic)
+    print(calibration_headline(res.calibration))
+    print(f"wrote {len(files)} files to {out} (summary: {out / 'summary.md'})")
+    return 0
