@@ -5,8 +5,17 @@ import numpy as np
 import pytest
 
 from tests.campaign.test_runbank import _fake_bank
-from workbench.campaign.calibration import (Likelihood, class_matrix, cross_validate, fit_map, laplace_draws,
-                                            posterior_table, sample_posterior, simulate_observed, sobol_indices)
+from workbench.campaign.calibration import (
+    Likelihood,
+    class_matrix,
+    cross_validate,
+    fit_map,
+    laplace_draws,
+    posterior_table,
+    sample_posterior,
+    simulate_observed,
+    sobol_indices,
+)
 from workbench.campaign.scoring import log_loss, majority_baseline
 from workbench.campaign.uncertainty import load_uncertainty
 

@@ -4,8 +4,15 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from workbench.campaign.runbank import (RunBank, build_run_bank, cache_dir, draw_inputs, kish_ess,
-                                        normalised_weights, predictive)
+from workbench.campaign.runbank import (
+    RunBank,
+    build_run_bank,
+    cache_dir,
+    draw_inputs,
+    kish_ess,
+    normalised_weights,
+    predictive,
+)
 from workbench.campaign.uncertainty import load_uncertainty
 
 

@@ -39,11 +39,13 @@ import pandas as pd
 from scipy import optimize, special
 
 from ..errors import ModelError
+from ..labels import STABLE
 from .runbank import Predictive, RunBank, log_weights, predictive
 from .scoring import LOG_LOSS_FLOOR
 from .uncertainty import UncertaintyModel
 
-__all__ = ["simulate_observed", "Likelihood", "MapFit", "PosteriorSample", "fit_map", "sample_posterior", "laplace_draws", "cross_validate",
+__all__ = ["simulate_observed", "Likelihood", "MapFit", "PosteriorSample", "fit_map", "sample_posterior",
+           "laplace_draws", "cross_validate",
            "posterior_table", "sobol_indices", "to_unconstrained", "from_unconstrained", "DEFAULT_FREQUENCY_SD",
            "class_matrix"]
 
@@ -112,6 +114,9 @@ class Likelihood:
         Measured frequency [Hz] per event (NaN: no frequency term for the event).
     frequency_sd : float or None
         sigma_f [Hz]; None leaves the frequency term out.
+    given_squeal : bool
+        Condition on the event squealing (divide by ``1 - P(stable | event, theta)``): a campaign records squeal
+        events only.
     """
 
     bank: RunBank
@@ -119,7 +124,9 @@ class Likelihood:
     observed: tuple
     frequency: np.ndarray | None = None
     frequency_sd: float | None = DEFAULT_FREQUENCY_SD
+    given_squeal: bool = True
     _B: np.ndarray = field(default=None, repr=False)
+    _S: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
         obs = tuple(str(x) for x in self.observed)
@@ -138,6 +145,8 @@ class Likelihood:
             B = np.where(np.isfinite(f)[:, None, None], B * g, B).astype(np.float32)
         object.__setattr__(self, "observed", obs)
         object.__setattr__(self, "_B", B)
+        stable = self.bank.modes.index(STABLE) if STABLE in self.bank.modes else -1
+        object.__setattr__(self, "_S", (self.bank.code == stable).astype(np.float32))
 
     @property
     def n_events(self) -> int:
@@ -164,6 +173,9 @@ class Likelihood:
         w /= w.sum(axis=1, keepdims=True)
         q = self.model.creepage_weights(theta).astype(np.float32)
         L = np.einsum("es,es->e", w, self._B @ q)
+        if self.given_squeal:
+            sq = 1.0 - np.einsum("es,es->e", w, self._S @ q)
+            L = np.where(sq > 1e-12, L / np.maximum(sq, 1e-12), L)
         return np.log(np.maximum(L, LOG_LOSS_FLOOR))
 
     def log_posterior(self, theta) -> float:
@@ -201,7 +213,8 @@ class Likelihood:
         return self.log_posterior(from_unconstrained(self.model, z)) + float(_log_jacobian(self.model, z))
 
 
-def simulate_observed(bank: RunBank, model: UncertaintyModel, theta, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def simulate_observed(bank: RunBank, model: UncertaintyModel, theta, seed: int = 0,
+                      given_squeal: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """A campaign drawn from the bank's model at theta: per event one input sample (by its importance weight) and
     one creepage (by its quadrature weight), its dominant mode and frequency.
 
@@ -215,6 +228,9 @@ def simulate_observed(bank: RunBank, model: UncertaintyModel, theta, seed: int =
         (k,) hyperparameters (the truth of the simulated campaign).
     seed : int
         Seed.
+    given_squeal : bool
+        Draw among the squealing (sample, creepage) pairs only (a campaign records squeal events); an event that
+        never squeals is ``stable``.
 
     Returns
     -------
@@ -225,11 +241,18 @@ def simulate_observed(bank: RunBank, model: UncertaintyModel, theta, seed: int =
     rng = np.random.default_rng(seed)
     w = normalised_weights(bank, model, theta)
     q = model.creepage_weights(theta)
-    E = w.shape[0]
-    s = np.array([rng.choice(w.shape[1], p=w[i]) for i in range(E)])
-    c = rng.choice(q.size, size=E, p=q / q.sum())
-    code = bank.code[np.arange(E), s, c]
-    return np.array([bank.modes[k] for k in code], dtype=object), bank.frequency[np.arange(E), s, c].astype(float)
+    E, S, C = bank.code.shape
+    stable = bank.modes.index(STABLE) if STABLE in bank.modes else -1
+    code = np.empty(E, int)
+    freq = np.empty(E)
+    for i in range(E):
+        J = w[i][:, None] * q[None, :]
+        if given_squeal:
+            Js = np.where(bank.code[i] == stable, 0.0, J)
+            J = Js if Js.sum() > 0 else J
+        k = rng.choice(S * C, p=(J / J.sum()).ravel())
+        code[i], freq[i] = bank.code[i].ravel()[k], float(bank.frequency[i].ravel()[k])
+    return np.array([bank.modes[k] for k in code], dtype=object), freq
 
 
 # ------------------------------------------------------------------------------------------------ MAP + Laplace
@@ -506,7 +529,8 @@ def class_matrix(pred: Predictive, classes, other: str = "other") -> np.ndarray:
     return out
 
 
-def posterior_predictive(bank: RunBank, model: UncertaintyModel, draws: np.ndarray) -> Predictive:
+def posterior_predictive(bank: RunBank, model: UncertaintyModel, draws: np.ndarray,
+                         given_squeal: bool = True) -> Predictive:
     """The predictive averaged over hyperparameter draws (probabilities, frequencies; ESS at the draws' median).
 
     Parameters
@@ -517,6 +541,8 @@ def posterior_predictive(bank: RunBank, model: UncertaintyModel, draws: np.ndarr
         The uncertainty model.
     draws : numpy.ndarray
         (n, k) hyperparameter draws.
+    given_squeal : bool
+        Condition on the event squealing (:func:`.runbank.predictive`).
 
     Returns
     -------
@@ -524,7 +550,7 @@ def posterior_predictive(bank: RunBank, model: UncertaintyModel, draws: np.ndarr
         ``probability`` the mean over draws; ``se`` the root of the mean sampling variance plus the variance over
         draws; ``ess`` the smallest over draws per event; ``theta`` the draws' median.
     """
-    preds = [predictive(bank, model, t) for t in np.atleast_2d(draws)]
+    preds = [predictive(bank, model, t, given_squeal) for t in np.atleast_2d(draws)]
     P = np.mean([p.probability for p in preds], axis=0)
     var = np.mean([p.se ** 2 for p in preds], axis=0) + np.var([p.probability for p in preds], axis=0)
     ess = np.min([p.ess for p in preds], axis=0)
@@ -592,7 +618,8 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
     frequency_sd : float or None
         sigma_f [Hz] of the frequency term (None: modes only).
     n_draws : int
-        Laplace draws averaged in each fold's posterior predictive.
+        Draws of the importance-corrected Laplace approximation (:func:`laplace_draws`) averaged in each fold's
+        posterior predictive (conditioned on squeal).
     n_starts : int
         Optimiser starts per fold.
     seed : int
@@ -615,7 +642,8 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
                           None if f is None else f[train], frequency_sd)
         fit = fit_map(like, n_starts=n_starts, seed=seed + int(k))
         fits.append(fit)
-        pp = posterior_predictive(bank.subset(np.flatnonzero(test)), model, fit.draws(model, n_draws, seed + int(k)))
+        draws, _ = laplace_draws(like, fit, n_draws, seed=seed + int(k))
+        pp = posterior_predictive(bank.subset(np.flatnonzero(test)), model, draws)
         P[test], se[test], ess[test], mf[test] = pp.probability, pp.se, pp.ess, pp.mode_frequency
     return Predictive(bank.modes, P, se, ess, mf, np.median([f_.theta for f_ in fits], axis=0)), fits
 

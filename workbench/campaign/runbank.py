@@ -342,15 +342,19 @@ class RunBank:
 
 
 def _key(d, q, v, model, n_samples, seed, f_max, band) -> str:
-    from ..wheelfe.sweep import _source_hash
+    from ..wheelfe.sweep import _code_only, _source_hash
     h = hashlib.sha256()
     for a in (d, q, v):
         h.update(np.ascontiguousarray(np.asarray(a, np.float64)).tobytes())
     h.update(f"{model.digest}|{n_samples}|{seed}|{f_max}|{tuple(band)}|{BANK_VERSION}|{_source_hash()}".encode())
+    import inspect
     root = Path(__file__).resolve().parents[1]
-    for p in sorted((root / "squeal").glob("*.py")) + [Path(__file__)] + sorted(
-            (root / "physics").glob("*.py")) + [root / "wheel_model.py"]:
-        h.update(p.read_bytes())
+    for p in sorted((root / "squeal").glob("*.py")) + sorted((root / "physics").glob("*.py")) + [
+            root / "wheel_model.py", root / "campaign" / "uncertainty.py"]:
+        h.update(_code_only(p.read_text(encoding="utf-8")).encode())   # a documentation edit keeps the cache
+    for fn in (draw_inputs, _tread_amplitudes, _move_contact, _kh_law, bank_batch, _run_rows, unobserved_labels):
+        h.update(_code_only(inspect.getsource(fn)).encode())           # the functions that make the runs
+    h.update(repr(_SCALARS).encode())
     return h.hexdigest()[:24]
 
 
@@ -537,7 +541,7 @@ def normalised_weights(bank: RunBank, model: UncertaintyModel, theta) -> np.ndar
     return w / w.sum(axis=1, keepdims=True)
 
 
-def predictive(bank: RunBank, model: UncertaintyModel, theta) -> Predictive:
+def predictive(bank: RunBank, model: UncertaintyModel, theta, given_squeal: bool = False) -> Predictive:
     """P(mode | event, theta) by importance reweighting of the bank (module doc).
 
     Parameters
@@ -548,6 +552,10 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta) -> Predictive:
         The uncertainty model.
     theta : array_like
         (k,) hyperparameters.
+    given_squeal : bool
+        Condition on the event squealing (a campaign records squeal events only): the unstable modes'
+        probabilities divided by ``1 - P(stable)``, ``stable`` set to 0 -- except for an event that no sample
+        makes squeal, which keeps ``stable = 1``.
 
     Returns
     -------
@@ -573,4 +581,12 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta) -> Predictive:
     with np.errstate(invalid="ignore", divide="ignore"):
         mf = np.where(P > 0, fw / P, np.nan)
     mf[:, -1] = np.nan
+    if given_squeal:
+        sq = 1.0 - P[:, -1]
+        ok = sq > 1e-12
+        scale = np.where(ok, 1.0 / np.where(ok, sq, 1.0), 1.0)[:, None]
+        P = np.where(ok[:, None], P * scale, P)
+        se = np.where(ok[:, None], se * scale, se)
+        P[ok, -1] = 0.0
+        se[ok, -1] = 0.0
     return Predictive(bank.modes, P, se, kish_ess(w), mf, theta)
