@@ -102,3 +102,18 @@ def test_real_bank_and_cache(model, tmp_path, monkeypatch):
     assert b3.elapsed_s > 0 and np.array_equal(b1.code, b3.code)
     p = predictive(b1, model, model.prior_median())
     assert np.allclose(p.probability.sum(axis=1), 1)
+
+
+@pytest.mark.slow
+def test_distributed_address_gives_the_sync_bank(model, tmp_path, monkeypatch):
+    """A distributed scheduler ADDRESS (a LocalCluster's, as a user passes with --scheduler tcp://...) runs the
+    bank with the same result as the synchronous scheduler."""
+    distributed = pytest.importorskip("distributed")
+    monkeypatch.setenv("WORKBENCH_CACHE_DIR", str(tmp_path))
+    ev = xr.Dataset({"diameter": ("event", [0.88, 0.91]), "wheel_load": ("event", [14e3, 21e3])},
+                    coords={"event": ["a", "b"]})
+    ref = build_run_bank(ev, model, n_samples=16, scheduler="sync", cache=False)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
+        b = build_run_bank(ev, model, n_samples=16, scheduler=lc.scheduler_address, cache=False, chunk_rows=8)
+    assert b.modes == ref.modes
+    np.testing.assert_array_equal(b.code, ref.code)

@@ -349,7 +349,8 @@ def fit_map(like: Likelihood, *, n_starts: int = 6, seed: int = 0, max_cov: floa
         return 1e30 if not np.isfinite(v) else -v
     starts = [to_unconstrained(model, model.prior_median())]
     if n_starts > 1:
-        u = qmc.Sobol(len(model.hyper), scramble=True, seed=seed).random(max(1, n_starts - 1))
+        m = max(1, n_starts - 1)
+        u = qmc.Sobol(len(model.hyper), scramble=True, seed=seed).random_base2(int(math.ceil(math.log2(m))))[:m]
         starts += [to_unconstrained(model, t) for t in model.prior_sample(0.1 + 0.8 * u)]
     best = None
     for z0 in starts:
@@ -548,12 +549,12 @@ def posterior_predictive(bank: RunBank, model: UncertaintyModel, draws: np.ndarr
     -------
     Predictive
         ``probability`` the mean over draws; ``se`` the root of the mean sampling variance plus the variance over
-        draws; ``ess`` the smallest over draws per event; ``theta`` the draws' median.
+        draws; ``ess`` the median over draws per event; ``theta`` the draws' median.
     """
     preds = [predictive(bank, model, t, given_squeal) for t in np.atleast_2d(draws)]
     P = np.mean([p.probability for p in preds], axis=0)
     var = np.mean([p.se ** 2 for p in preds], axis=0) + np.var([p.probability for p in preds], axis=0)
-    ess = np.min([p.ess for p in preds], axis=0)
+    ess = np.median([p.ess for p in preds], axis=0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         fw = np.mean([np.nan_to_num(p.mode_frequency) * p.probability for p in preds], axis=0)

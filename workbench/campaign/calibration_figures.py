@@ -167,21 +167,23 @@ def plot_shares(res, title: str = "", n_bins: int = 4):
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
     for ax, (x, label, scale) in zip(axes, ((res.bank.diameter, "diameter [mm]", 1e3),
                                             (res.bank.wheel_load, "wheel load [kN]", 1e-3))):
-        edges = np.quantile(x, np.linspace(0, 1, n_bins + 1))
-        b = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, n_bins - 1)
-        centres = np.array([scale * x[b == i].mean() for i in range(n_bins)])
-        width = 0.8 * np.min(np.diff(centres)) / max(1, len(modes)) if n_bins > 1 else 1
+        edges = np.unique(np.quantile(x, np.linspace(0, 1, n_bins + 1)))
+        nb = max(1, edges.size - 1)
+        b = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, nb - 1)
+        keep = [i for i in range(nb) if (b == i).any()]
+        centres = np.array([scale * x[b == i].mean() for i in keep])
+        width = 0.8 * np.min(np.diff(centres)) / max(1, len(modes)) if len(keep) > 1 else 0.1 * max(1, centres[0])
         for j, m in enumerate(modes):
             k = list(res.classes).index(m)
             sh, lo, hi, pm, pe = [], [], [], [], []
-            for i in range(n_bins):
+            for i in keep:
                 s = b == i
                 n = int(s.sum())
                 c = int((obs[s] == m).sum())
                 sh.append(c / n)
                 a, z = _wilson(c, n)
-                lo.append(c / n - a)
-                hi.append(z - c / n)
+                lo.append(max(0.0, c / n - a))
+                hi.append(max(0.0, z - c / n))
                 pm.append(P[s, k].mean())
                 pe.append(1.96 * np.sqrt(np.sum(P[s, k] * (1 - P[s, k]))) / n)
             off = (j - (len(modes) - 1) / 2) * width
