@@ -16,7 +16,7 @@ __all__ = ["mode_map", "plot_mode_map", "plot_posterior_pairs", "plot_shares", "
 _COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22"]
 
 
-def mode_map(res, diameters=None, loads=None, n_samples: int = 16, scheduler="threads"):
+def mode_map(res, diameters=None, loads=None, n_samples: int = 16, scheduler="threads", theta=None):
     """Most probable mode on a (diameter, wheel load) grid at the calibrated hyperparameters.
 
     Parameters
@@ -31,6 +31,8 @@ def mode_map(res, diameters=None, loads=None, n_samples: int = 16, scheduler="th
         Input samples per grid point.
     scheduler : str
         Dask scheduler of the run bank.
+    theta : array_like, optional
+        Hyperparameters (default the calibrated posterior median).
 
     Returns
     -------
@@ -44,20 +46,22 @@ def mode_map(res, diameters=None, loads=None, n_samples: int = 16, scheduler="th
     ev = xr.Dataset({"diameter": ("event", dd.ravel()), "wheel_load": ("event", qq.ravel())},
                     coords={"event": [f"grid{i}" for i in range(dd.size)]})
     bank = build_run_bank(ev, res.model, n_samples=n_samples, seed=1, scheduler=scheduler)
-    p = predictive(bank, res.model, res.theta)
+    p = predictive(bank, res.model, res.theta if theta is None else theta, given_squeal=True)
     k = p.probability.argmax(axis=1)
     return D, Q, bank.modes, k.reshape(dd.shape), p.probability.max(axis=1).reshape(dd.shape)
 
 
-def plot_mode_map(res, grid=None, title: str = ""):
-    """The dominant mode over (diameter, wheel load) with the events (markers by assigned mode) on top.
+def plot_mode_map(res, grids=None, title: str = ""):
+    """The dominant mode over (diameter, wheel load) with the events (markers by assigned mode) on top: at the
+    calibrated parameters, and the same with the unobserved FE modes in every event's model (``p_unobserved`` = 1),
+    which shows where (6,R)#2 takes over from (2,C).
 
     Parameters
     ----------
     res : CalibrationResult
         The calibration.
-    grid : tuple, optional
-        :func:`mode_map` output (computed if None).
+    grids : sequence of tuple, optional
+        :func:`mode_map` outputs of the panels (computed if None).
     title : str
         Title suffix.
 
@@ -66,27 +70,50 @@ def plot_mode_map(res, grid=None, title: str = ""):
     matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-    D, Q, modes, k, pmax = mode_map(res) if grid is None else grid
-    used = sorted(set(k.ravel()))
-    cmap = ListedColormap([_COLORS[i % len(_COLORS)] if modes[u] != STABLE else "#dddddd" for i, u in enumerate(used)])
-    idx = np.searchsorted(used, k)
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    ax.pcolormesh(1e3 * D, 1e-3 * Q, idx.T, cmap=cmap, shading="nearest", vmin=-0.5, vmax=len(used) - 0.5,
-                  alpha=0.55)
-    for i, u in enumerate(used):
-        ax.plot([], [], "s", color=cmap(i), label=f"model: {modes[u]}")
+    if grids is None:
+        t1 = np.array(res.theta, float)
+        t1[res.model.index("p_unobserved")] = 1.0
+        grids = (mode_map(res), mode_map(res, theta=t1))
+    names = ("calibrated parameters", "calibrated, unobserved FE modes in the model")
+    modes = grids[0][2]
+    used = sorted(set().union(*[set(g[3].ravel()) for g in grids]))
+    colour = {u: ("#dddddd" if modes[u] == STABLE else _COLORS[i % len(_COLORS)]) for i, u in enumerate(used)}
+    fig, axes = plt.subplots(1, len(grids), figsize=(6.2 * len(grids), 5), sharey=True)
+    axes = np.atleast_1d(axes)
     markers = "ox^vsD*"
-    for j, m in enumerate(sorted(set(res.observed))):
-        sel = np.asarray(res.observed) == m
-        ax.plot(1e3 * res.bank.diameter[sel], 1e-3 * res.bank.wheel_load[sel], markers[j % len(markers)],
-                mfc="none", color="k", ms=5, label=f"event: {m}")
-    ax.set_xlabel("wheel diameter [mm]")
-    ax.set_ylabel("wheel load [kN]")
-    ax.set_title(f"most probable squeal mode at the calibrated parameters{title}", fontsize=10)
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
+    for ax, (D, Q, _, k, pmax), name in zip(axes, grids, names):
+        rgb = np.array([[matplotlib_rgb(colour[v]) for v in row] for row in k])
+        ax.imshow(np.transpose(rgb, (1, 0, 2)), origin="lower", aspect="auto", alpha=0.6,
+                  extent=(1e3 * D[0], 1e3 * D[-1], 1e-3 * Q[0], 1e-3 * Q[-1]))
+        for j, m in enumerate(sorted(set(res.observed))):
+            sel = np.asarray(res.observed) == m
+            ax.plot(1e3 * res.bank.diameter[sel], 1e-3 * res.bank.wheel_load[sel], markers[j % len(markers)],
+                    mfc="none", color="k", ms=4, label=f"event: {m}")
+        ax.set_xlabel("wheel diameter [mm]")
+        ax.set_title(name, fontsize=9)
+    for u in used:
+        axes[-1].plot([], [], "s", color=colour[u], label=f"model: {modes[u]}")
+    axes[0].set_ylabel("wheel load [kN]")
+    axes[-1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
+    fig.suptitle(f"most probable squeal mode (given squeal; 16 input samples per grid point){title}", fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def matplotlib_rgb(colour) -> tuple:
+    """An RGB triple of a matplotlib colour.
+
+    Parameters
+    ----------
+    colour : str
+        Any matplotlib colour.
+
+    Returns
+    -------
+    tuple of float
+    """
+    from matplotlib.colors import to_rgb
+    return to_rgb(colour)
 
 
 def plot_posterior_pairs(res, title: str = ""):
