@@ -216,7 +216,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                    n_samples: int = 64, seed: int = 0, scheduler="threads", mcmc: bool = True,
                    n_walkers: int = 24, n_steps: int = 600, n_splits: int = 5, n_boot: int = 1000,
                    n_permutations: int = 999, frequency_sd: float | None = DEFAULT_FREQUENCY_SD,
-                   cache: bool = True, what_if: bool = True, sobol_rows: int = 8192) -> CalibrationResult:
+                   cache: bool = True, what_if: bool = True, sobol_rows: int = 8192,
+                   reference_theta=None) -> CalibrationResult:
     """Calibrate the uncertainty model to a campaign and score it on held-out events (module doc).
 
     Parameters
@@ -258,6 +259,9 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         Compute the modal-mass factor needed for modes no sample produces (:func:`mass_needed`).
     sobol_rows : int
         Resampled rows of the Sobol indices.
+    reference_theta : array_like, optional
+        Known hyperparameters (a model-generated campaign's truth): the model at them is scored as the comparison
+        row ``true hyperparameters``.
 
     Returns
     -------
@@ -304,11 +308,16 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     if covariates is None:
         covariates = pd.DataFrame({"diameter [m]": bank.diameter, "wheel_load [N]": bank.wheel_load})
     report = None
+    comparisons = {} if forward is None else {"forward": np.asarray(forward, float)}
+    if reference_theta is not None:
+        from .runbank import predictive
+        ref = predictive(bank, um, np.asarray(reference_theta, float), given_squeal=True)
+        comparisons["true hyperparameters"] = class_matrix(ref, classes)
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ScoringWarning)
             report = score_all(np.array(obs, dtype=object), Pcv, classes, covariates=covariates,
-                               comparisons=None if forward is None else {"forward": np.asarray(forward, float)},
+                               comparisons=comparisons or None,
                                n_splits=n_splits, n_boot=n_boot, n_permutations=n_permutations, seed=seed)
         warn += [f"scoring: {w.message}" for w in caught if issubclass(w.category, ScoringWarning)]
     except ModelError as exc:
@@ -428,7 +437,8 @@ def calibration_summary(res: CalibrationResult, synthetic: bool = False, forward
         lines += [f"Forward model of today (one parameter set, creepage prior only): {forward_headline}", ""]
     S = res.report.scores if res.report is not None else pd.DataFrame()
     if len(S):
-        names = ["model", "majority", "logistic"] + (["forward"] if (S["model"] == "forward").any() else [])
+        names = ["model", "majority", "logistic"] + [n for n in ("forward", "true hyperparameters")
+                                                      if (S["model"] == n).any()]
         lines += ["## Held-out scores (95 % paired bootstrap intervals)", "",
                   "| score | calibrated (held-out) | " + " | ".join(n for n in names[1:]) + " |",
                   "|---|" + "---|" * len(names)]
