@@ -373,17 +373,26 @@ def calibration_headline(res: CalibrationResult) -> str:
     ll = score_of(S, "model", "log_loss")
     acc = score_of(S, "model", "accuracy")
     parts = []
-    beats_all = True
+    significant, lower, acc_ok = True, True, True
     for b in ("majority", "logistic"):
         d = score_of(S, f"model - {b}", "log_loss")
         da = score_of(S, f"model - {b}", "accuracy")
         if not np.isfinite(d.get("estimate", np.nan)):
             continue
-        better = d["ci_high"] < 0
-        beats_all &= bool(better) and da["estimate"] >= 0
+        significant &= bool(d["ci_high"] < 0)
+        lower &= bool(d["estimate"] < 0)
+        acc_ok &= bool(da["estimate"] >= 0)
         parts.append(f"{b} {score_of(S, b, 'log_loss')['estimate']:.3f} (difference {d['estimate']:+.3f} "
                      f"[{d['ci_low']:+.3f}, {d['ci_high']:+.3f}])")
-    verdict = "beats both baselines" if beats_all else "does NOT beat both baselines"
+    if significant and acc_ok:
+        verdict = "beats both baselines"
+    elif significant:
+        verdict = "beats both baselines on log-loss (significantly) but not on accuracy"
+    elif lower:
+        verdict = ("has a lower log-loss than both baselines, but not significantly for both (a paired interval "
+                   "includes 0), so it does NOT clearly beat them")
+    else:
+        verdict = "does NOT beat both baselines"
     return (f"On held-out events ({res.report.n_events}, {len(np.unique(res.folds))}-fold cross-validation) the "
             f"calibrated model {verdict}: log-loss {ll['estimate']:.3f} [{ll['ci_low']:.3f}, {ll['ci_high']:.3f}] "
             f"nats vs {', '.join(parts)}; accuracy {acc['estimate']:.3f} vs majority "
