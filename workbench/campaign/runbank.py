@@ -443,7 +443,11 @@ def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed
     chunks = [np.arange(s, min(rows, s + int(chunk_rows))) for s in range(0, rows, int(chunk_rows))]
     client = _client_for(scheduler)
     tasks = [dask.delayed(_run_rows, pure=False)(batch.subset(c), grid, f_max, tuple(squeal_band)) for c in chunks]
-    results, _ = _compute(tasks, chunks, client, scheduler, None)
+    try:
+        results, _ = _compute(tasks, chunks, client, scheduler, None)
+    finally:
+        if client is not None and isinstance(scheduler, str):   # a client this call opened from an address
+            client.close()
     labels_rc = np.concatenate([r[0] for r in results])
     freq = np.concatenate([r[1] for r in results])
     base = np.vectorize(base_mode, otypes=[object])(labels_rc).astype(str)
