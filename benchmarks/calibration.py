@@ -55,8 +55,9 @@ def main() -> None:
         t = time.perf_counter()
         p = predictive(bank, model, model.prior_median(), given_squeal=True)
         t_pred = time.perf_counter() - t
-        print(f"forward predictive run: {ev.sizes['event']} events x {a.n_samples} samples x {bank.creepage.size} "
-              f"creepages = {bank.code.size} charts: {t_bank:.1f} s (target 120 s); reweighting to one theta "
+        print(f"forward predictive run: {ev.sizes['event']} events x {a.n_samples} samples = "
+              f"{bank.code.shape[0] * bank.code.shape[1]} model runs over {bank.creepage.size} creepages: "
+              f"{t_bank:.1f} s (target 120 s); reweighting to one theta "
               f"{1e3 * t_pred:.1f} ms; median Kish ESS {np.median(p.ess):.1f}; load {os.getloadavg()[0]:.2f}")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -64,7 +65,8 @@ def main() -> None:
             res = validate(ev, progress=False, scheduler=a.scheduler, n_samples=a.n_samples, mcmc=not a.quick)
             t_val = time.perf_counter() - t
         tm = ", ".join(f"{k} {v:.1f}" for k, v in res.calibration.timings.items())
-        print(f"calibrated validate (bank from the cache): {t_val:.1f} s; calibration stages [s]: {tm}; "
+        print(f"calibrated validate without writing files (bank from the cache; the figures' mode map adds a "
+              f"16-sample run bank of a 12 x 10 grid): {t_val:.1f} s; calibration stages [s]: {tm}; "
               f"load {os.getloadavg()[0]:.2f}")
         print(f"calibrated validate from scratch = bank + cached validate: {t_bank + t_val:.1f} s (target 600 s)")
         if a.distributed:
