@@ -47,6 +47,10 @@ def register(sub) -> None:
                    help="fail on bad events (NaN loads, diameters outside the FE sweep range) instead of leaving "
                         "them out")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-calibrate", action="store_true",
+                   help="forward model only: skip the calibration (out/calibration)")
+    from .calibrate import add_calibration_options
+    add_calibration_options(p, on_by_default=True)
     p.set_defaults(func=run)
 
 
@@ -58,10 +62,13 @@ def check(args):
     work_size("--n-creepage", args.n_creepage, "prior")
     work_size("--n-boot", args.n_boot, "resamples")
     work_size("--n-permutations", args.n_permutations, "resamples")
+    if not args.no_calibrate:
+        work_size("--n-samples", args.n_samples, "resamples")
     _check_scheduler(args.scheduler)
     dialect = dict(sep=args.sep, decimal=args.decimal)     # a CSV of one's own in another dialect (--sep, --decimal)
     # bad files are refused now, not after the model runs
     events = None if args.events is None else load_events(args.events, **dialect)
+    _uncertainty(args)            # a bad uncertainty file too
     return events, None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads, **dialect)
 
 
@@ -87,6 +94,13 @@ def _check_scheduler(text: str) -> None:
                                          "start the scheduler first or choose a local one") from None
 
 
+def _uncertainty(args):
+    if args.no_calibrate:
+        return None
+    from ..campaign.uncertainty import load_uncertainty
+    return load_uncertainty(args.uncertainty)      # a bad file fails here, before the long work (exit 2)
+
+
 def run(args) -> int:
     from ._options import output
     events, wheel_loads = check(args)
@@ -105,7 +119,9 @@ def _run(args, out, events, wheel_loads) -> int:
                        modal_model=args.modal_model, modal_test=args.modal_test, scheduler=args.scheduler,
                        n_creepage=args.n_creepage, wheel_loads=wheel_loads, load_method=args.load_method,
                        n_boot=args.n_boot, n_permutations=args.n_permutations,
-                       on_bad="error" if args.strict else "warn", progress=not args.no_progress)
+                       on_bad="error" if args.strict else "warn", progress=not args.no_progress,
+                       calibrate=not args.no_calibrate, uncertainty=_uncertainty(args), n_samples=args.n_samples,
+                       mcmc=not args.no_mcmc, cache=not args.no_cache)
     print(headline_text(res))
     print(f"wrote {len(res.files)} files to {args.out} (summary: {args.out / 'summary.md'})")
     return 0
