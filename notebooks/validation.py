@@ -39,7 +39,8 @@ from workbench.notebook_report import headline_html, record_inputs
 
 OUT = Path(out_dir)
 result = validate(events, wheel_type=wheel_type, out=OUT, n_creepage=41 if full else 11,
-                  n_boot=1000 if full else 200, n_permutations=999 if full else 199, progress=False)
+                  n_boot=1000 if full else 200, n_permutations=999 if full else 199, progress=False,
+                  calibrate=full)      # the calibration (run bank of 64 samples per event) in the full report only
 inputs = record_inputs({"events": result.selected.source, "modal test": DEFAULT_MODAL_TEST,
                "wheel loads (Fig. 7)": DEFAULT_WHEEL_LOADS})
 print("synthetic campaign:", result.synthetic)
@@ -89,3 +90,25 @@ for name in ("confusion.png", "reliability.png", "frequency_prediction.png"):
 display(result.tested.table)
 display(Image(filename=str(OUT / "fig7_wheel_loads.png")))
 print(sorted(p.name for p in OUT.glob("*.png")))
+
+# %% [markdown]
+# ## The calibrated model: the uncertainty model fitted to the campaign, scored on held-out events
+#
+# `data/campaign/uncertainty.toml` declares every uncertain input with its prior and range; the model runs once per
+# (event, Sobol sample) and is reweighted for each hyperparameter value (`workbench.campaign.runbank`); the fit is
+# MAP + Laplace and, where run, an emcee posterior (`workbench.campaign.calibration`). Held-out scores come from
+# K-fold cross-validation on the baselines' folds. Only in the full report (`full = true`).
+
+# %%
+cal = result.calibration
+if cal is None:
+    print("calibration not run (quick report: full = false; `workbench validate` runs it by default)")
+else:
+    from workbench.campaign.calibrated import calibration_headline
+    print(calibration_headline(cal))
+    display(HTML("<h4>posterior</h4>"), cal.table)
+    if cal.report is not None:
+        display(HTML("<h4>held-out scores</h4>"), cal.report.scores)
+    display(HTML("<h4>what the calibrated model cannot explain</h4>"), cal.cannot_explain)
+    for png in sorted((OUT / "calibration").glob("*.png")):
+        display(Image(filename=str(png)))

@@ -42,13 +42,14 @@ def test_wheel_installs_and_runs_outside_the_checkout(tmp_path):
     code = ("import workbench, workbench.datasets as d; from pathlib import Path; "
             "assert Path(workbench.__file__).is_relative_to(Path(r'%s')), workbench.__file__; "
             "assert d.DATA_DIR.is_relative_to(Path(r'%s')), d.DATA_DIR; "
+            "from workbench.campaign.uncertainty import load_uncertainty; load_uncertainty(); "
             "c = workbench.paper_case(); print(c.summary()['modes'])") % (site, site)
     out = subprocess.run([str(py), "-c", code], capture_output=True, text=True, cwd=work, env=env)
     assert out.returncode == 0, out.stderr[-3000:]
     assert int(out.stdout.strip()) > 20
     run = subprocess.run([str(env_dir / "bin" / "workbench"), "validate", "--out", str(work / "v"), "--n-boot", "50",
-                          "--n-permutations", "49", "--no-progress"], capture_output=True, text=True, cwd=work,
-                         env=env)
+                          "--n-permutations", "49", "--no-progress", "--no-calibrate"],
+                         capture_output=True, text=True, cwd=work, env=env)
     assert run.returncode == 0, run.stderr[-3000:]
     summary = (work / "v" / "summary.md").read_text()
     assert summary.startswith("**SYNTHETIC")

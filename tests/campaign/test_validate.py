@@ -17,7 +17,7 @@ FILES = ["events.csv", "model.nc", "scores.csv", "confusion.csv", "reliability.c
          "fits.csv", "ancova.csv", "modal_test_check.csv", "slope_test.csv", "fig8_lines.csv",
          "fig8_frequency_diameter.png", "fig7_wheel_loads.png", "confusion.png", "frequency_prediction.png",
          "reliability.png", "summary.md"]
-FAST = dict(n_creepage=5, n_boot=100, n_permutations=99, progress=False)
+FAST = dict(n_creepage=5, n_boot=100, n_permutations=99, progress=False, calibrate=False)   # forward only
 
 
 @pytest.fixture(scope="module")

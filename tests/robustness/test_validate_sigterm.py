@@ -20,7 +20,9 @@ from workbench.io.atomic import MANIFEST, verify_manifest
 
 pytestmark = pytest.mark.slow
 
-OPTIONS = ["--n-creepage", "3", "--n-boot", "20", "--n-permutations", "19", "--no-progress", "--scheduler", "sync"]
+# the forward model only: the calibration writes into the same atomic directory, and would make each run minutes
+OPTIONS = ["--n-creepage", "3", "--n-boot", "20", "--n-permutations", "19", "--no-progress", "--scheduler", "sync",
+           "--no-calibrate"]
 
 
 @pytest.fixture(scope="module")
