@@ -472,6 +472,10 @@ def calibration_summary(res: CalibrationResult, synthetic: bool = False, forward
         lines.append(f"emcee diagnostics: acceptance {p.acceptance:.2f}; autocorrelation time "
                      f"{np.nanmin(p.autocorrelation):.0f}-{np.nanmax(p.autocorrelation):.0f} steps; split R-hat "
                      f"{np.nanmax(p.rhat):.3f} (max); bulk ESS {np.nanmin(p.ess):.0f} (min).")
+        if np.nanmax(p.rhat) > 1.1:       # Gelman-Rubin's usual threshold
+            lines.append(f"**The chains have not converged** (split R-hat {np.nanmax(p.rhat):.2f} > 1.1): the "
+                         "posterior intervals above are indicative only; run longer chains (more steps) before "
+                         "quoting them.")
     ess = res.held_out.ess
     lines += [f"Importance sampling: Kish ESS of the held-out predictions {np.percentile(ess, 5):.1f} / "
               f"{np.median(ess):.1f} / {np.percentile(ess, 95):.1f} (5 % / median / 95 %) of {res.bank.n_samples} "
