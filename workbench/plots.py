@@ -295,21 +295,25 @@ def plot_fig8(points, lines, title: str | None = None):
     return fig
 
 
-def plot_wheel_loads(loads_kn, squeal_range=(13.0, 24.0), event_loads_kn=None, title: str | None = None):
+def plot_wheel_loads(loads_kn, squeal_range=(13.0, 24.0), event_loads_kn=None, title: str | None = None,
+                     loads_label: str = "all wheels"):
     """Fig. 7: distribution of the trailing inner wheel loads [kN] with the squealing range marked; optionally
-    the loads of the squeal events."""
+    the loads of the squeal events.  ``loads_label`` names the load sample in the legend (say there when it is the
+    shipped SYNTHETIC sample and not the user's own).  The squealing range is drawn behind the bars, so that the
+    bars keep their legend colours."""
     loads = np.asarray(loads_kn, dtype=float)
     fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
     bins = np.arange(np.floor(np.nanmin(loads)), np.ceil(np.nanmax(loads)) + 0.5, 0.5)
-    ax.hist(loads, bins=bins, color="0.6", edgecolor="k", lw=0.3, label=f"all wheels (n = {loads.size})")
+    ax.hist(loads, bins=bins, color="0.6", edgecolor="k", lw=0.3, label=f"{loads_label} (n = {loads.size})",
+            zorder=2)
     if event_loads_kn is not None:
         ev = np.asarray(event_loads_kn, dtype=float)
-        ax.hist(ev, bins=bins, color="C3", alpha=0.6, label=f"squeal events (n = {ev.size})")
-    ax.axvspan(*squeal_range, color="C0", alpha=0.12, label=f"squealing range {squeal_range[0]:g}-"
-                                                            f"{squeal_range[1]:g} kN")
+        ax.hist(ev, bins=bins, color="C3", edgecolor="k", lw=0.3, label=f"squeal events (n = {ev.size})", zorder=3)
+    ax.axvspan(*squeal_range, facecolor="none", edgecolor="C0", hatch="//", lw=0.0, alpha=0.5, zorder=1,
+               label=f"squealing range {squeal_range[0]:g}-{squeal_range[1]:g} kN")
     ax.set_xlabel("wheel load [kN]")
     ax.set_ylabel("count")
-    ax.grid(True, alpha=0.3)
+    ax.grid(True, alpha=0.3, zorder=0)
     ax.legend(fontsize=8)
     ax.set_title(title or "trailing inner wheel loads (cf. paper Fig. 7)")
     return fig
@@ -336,33 +340,35 @@ def plot_confusion(confusion, title: str | None = None):
 
 
 def plot_frequency_prediction(observed_hz, predicted_hz, modes, title: str | None = None):
-    """Predicted against observed squeal frequency per event, coloured by observed mode (NaN = no prediction)."""
+    """The model's frequency of each event's observed (assigned) mode against the observed squeal frequency,
+    coloured by that mode (NaN = the model has no instability of that mode for the event: not drawn, counted in the
+    legend as "k of n events")."""
     fo, fp = np.asarray(observed_hz, float), np.asarray(predicted_hz, float)
     modes = np.asarray(modes).astype(str)
-    fig, ax = plt.subplots(figsize=(6, 5.5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(7.5, 5.5), constrained_layout=True)
     for k, m in enumerate(dict.fromkeys(modes)):
         sel = (modes == m) & np.isfinite(fp)
         ax.plot(fo[sel], fp[sel], "o", ms=4, mfc="none", color=f"C{k}",
-                label=f"{m} ({sel.sum()}/{(modes == m).sum()} predicted)")
+                label=f"{m}: model frequency of {m} for {sel.sum()} of {(modes == m).sum()} events")
     ok = np.isfinite(fp)
     if ok.any():
         lo = min(fo.min(), fp[ok].min()) - 50
         hi = max(fo.max(), fp[ok].max()) + 50
-        ax.plot([lo, hi], [lo, hi], "k-", lw=0.7, label="predicted = observed")
+        ax.plot([lo, hi], [lo, hi], "k-", lw=0.7, label="model = observed")
         ax.set_xlim(lo, hi)
         ax.set_ylim(lo, hi)
     ax.set_xlabel("observed squeal frequency [Hz]")
-    ax.set_ylabel("predicted squeal frequency [Hz]")
+    ax.set_ylabel("model frequency of the observed mode [Hz]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title or "predicted against observed squeal frequency")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title(title or "model against observed squeal frequency, per observed mode")
     return fig
 
 
 def plot_reliability(reliability, title: str | None = None):
     """Reliability diagram from ``scoring.reliability_table`` (pooled one-vs-rest and top-label blocks and
     the per-class blocks), marker size ~ bin count."""
-    fig, ax = plt.subplots(figsize=(6, 5.5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
     ax.plot([0, 1], [0, 1], "k-", lw=0.7, label="perfect calibration")
     for k, (name, g) in enumerate(reliability.groupby("class", sort=False)):
         g = g[g["n"] > 0]
@@ -379,6 +385,7 @@ def plot_reliability(reliability, title: str | None = None):
     ax.set_xlabel("mean predicted probability")
     ax.set_ylabel("observed frequency")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+              title="marker area ~ events in the bin", title_fontsize=7)
     ax.set_title(title or "reliability diagram")
     return fig

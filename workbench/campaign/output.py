@@ -109,14 +109,19 @@ def _figures(w: _Writer, res, wheel_loads: xr.Dataset, squeal_load_range) -> Non
     events = for_people(res.events)
     w.fig(plots.plot_wheel_loads(1e-3 * wheel_loads["wheel_load"].values, tuple(1e-3 * np.asarray(squeal_load_range)),
                                  event_loads_kn=events["wheel_load [kN]"].dropna().to_numpy(),
-                                 title=f"trailing inner wheel loads (cf. Fig. 7){wsyn}"), "fig7_wheel_loads.png")
+                                 title=f"trailing inner wheel loads (cf. Fig. 7){wsyn}",
+                                 loads_label="all wheels: the shipped SYNTHETIC load sample" if wsyn else "all wheels"),
+          "fig7_wheel_loads.png")
     report = res.scored.report
     if report is not None:
         w.fig(plots.plot_confusion(report.confusion, title=f"confusion matrix{tag}"), "confusion.png")
         w.fig(plots.plot_reliability(report.reliability, title=f"reliability diagram{tag}"), "reliability.png")
     sc = res.events[res.events["assigned"] & res.events["modelled"]]
-    w.fig(plots.plot_frequency_prediction(sc["frequency [Hz]"], sc["predicted_frequency [Hz]"], sc["assigned_mode"],
-                                          title=f"predicted vs observed squeal frequency{tag}"),
+    # the model's frequency of the observed mode (what the frequency-error table scores), not the frequency of
+    # whichever mode the model predicts
+    w.fig(plots.plot_frequency_prediction(sc["frequency [Hz]"], sc["model_frequency_of_assigned_mode [Hz]"],
+                                          sc["assigned_mode"],
+                                          title=f"model against observed squeal frequency{tag}"),
           "frequency_prediction.png")
 
 
