@@ -59,7 +59,8 @@ def _expect_recomputed(folder, first, monkeypatch, words):
     with pytest.warns(CacheWarning, match=words):
         again = _sweep(folder)
     assert calls == [1]
-    np.testing.assert_allclose(again.frequency.values, first.frequency.values, rtol=1e-12, equal_nan=True)
+    # a recomputation repeats the eigen solves: equal to their rounding (1.3e-12 relative seen), not bit for bit
+    np.testing.assert_allclose(again.frequency.values, first.frequency.values, rtol=1e-10, equal_nan=True)
     (path,) = folder.glob("diameter_sweep_*.nc")                 # and the cache is whole again
     assert path.with_name(path.name + ".sha256").read_text().split()[0] == datasets.sha256(path)
 
