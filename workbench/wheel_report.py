@@ -42,6 +42,7 @@ from .wheelfe.geometry import WheelGeometry, base_divisions
 from .wheelfe.model import wheel_modal_model
 from .wheelfe.sweep import cached_sweep
 from .wheelfe.update import DEFAULT_PARAMETERS, PARAMETER_BOUNDS, fe_frequencies, update_geometry
+from .wheelset_report import WheelsetReport, wheelset_markdown, wheelset_report, wheelset_tables
 
 __all__ = ["fe_vs_measured", "error_stats", "updating_report", "UpdatingReport", "build_report", "WheelReport",
            "write_report", "FOCUS_MODES", "COMMAND"]
@@ -210,19 +211,26 @@ class WheelReport:
     updating: UpdatingReport | None
     fe: xr.Dataset = field(repr=False, default=None)
     solution: object = field(repr=False, default=None)
+    wheelset: WheelsetReport | None = None
 
 
 def build_report(max_nfev: int = 8, update: bool = True, sweep: xr.Dataset | None = None,
-                 modal_test=None, parameters: Sequence[str] = DEFAULT_PARAMETERS) -> WheelReport:
-    """FE vs measured, updating (if ``update``), df/dD from the (cached) diameter sweep."""
+                 modal_test=None, parameters: Sequence[str] = DEFAULT_PARAMETERS, wheelset: bool = True,
+                 rerun_wheelset: bool = False, log=None) -> WheelReport:
+    """FE vs measured, updating (if ``update``), df/dD from the (cached) diameter sweep, the wheelset section.
+
+    ``wheelset``: add the wheelset section (``workbench.wheelset_report``; it loads the shipped wheelset updating
+    result, ``rerun_wheelset`` runs the updating again; ``log`` gets its progress lines).
+    """
     fe, sol = wheel_modal_model(return_solution=True)
     table = fe_vs_measured(fe, modal_test)
     sweep = cached_sweep() if sweep is None else sweep
     dfdD = dfdD_table(sweep, modal_test=resolve_modal_test(modal_test))
     upd = updating_report(max_nfev=max_nfev, parameters=parameters, modal_test=modal_test) if update else None
+    ws = wheelset_report(rerun=rerun_wheelset, log=log) if wheelset else None
     return WheelReport(fe_vs_measured=table, stats=error_stats(table),
                        paper_stats=error_stats(table, "paper_error_pct"),
-                       dfdD=dfdD, sweep=sweep, updating=upd, fe=fe, solution=sol)
+                       dfdD=dfdD, sweep=sweep, updating=upd, fe=fe, solution=sol, wheelset=ws)
 
 
 def _md_table(df: pd.DataFrame, floatfmt: str = ".2f") -> str:
@@ -351,6 +359,8 @@ def markdown(rep: WheelReport, command: str = COMMAND) -> str:
         f"{float(np.nanmin(d['min_mac'])):.3f} ({d.loc[d['min_mac'].idxmin(), 'mode']}).",
         "",
     ]
+    if rep.wheelset is not None:
+        out += [wheelset_markdown(rep.wheelset), ""]
     return "\n".join(out)
 
 
@@ -376,6 +386,9 @@ def write_report(rep: WheelReport, out_dir, command: str | None = None, figures:
                                       "(start, end, bounds), kind=mode rows: FE Hz at start/end, errors in %",
                                  f"RMS {u.rms_start:.4f} % -> {u.rms_end:.4f} %, max {u.max_start:.4f} % -> "
                                  f"{u.max_end:.4f} %, max_nfev {u.max_nfev}"]))
+    if rep.wheelset is not None:
+        for name, (table, header) in wheelset_tables(rep.wheelset).items():
+            paths.append(_write_csv(table, out_dir / name, [gen, *header]))
     md = out_dir / "report.md"
     text = markdown(rep, command)
     if figures:

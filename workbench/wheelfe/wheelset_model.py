@@ -20,7 +20,10 @@ Damping is NaN: the paper's rules (Table 2 / Eq. 12) are applied by the modal mo
 """
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
+import pandas as pd
 import xarray as xr
 
 from ..errors import ModelError
@@ -28,9 +31,32 @@ from .families import PROMINENCE_DB, mode_families, table2_assignment, unobserve
 from .tread import DEFAULT_OFFSETS, modes_at_offset, tread_modes
 from .wheelset import WHEELSET_ELEMENT_SIZE, WheelsetGeometry, contact_modes, torsion_mode, wheelset_modal_model
 
-__all__ = ["UNOBSERVED_OPTIONS", "fe_modal_model", "modal_model_at_offset"]
+__all__ = ["UNOBSERVED_OPTIONS", "FEModalEvidence", "fe_modal_evidence", "fe_modal_model", "modal_model_at_offset"]
 
 UNOBSERVED_OPTIONS = ("include", "downweight", "exclude")
+
+
+@dataclass(frozen=True)
+class FEModalEvidence:
+    """The modal model of ``fe_modal_model`` with the shape evidence it was decided on.
+
+    Attributes
+    ----------
+    model : xarray.Dataset
+        The ``fe_modal_model`` Dataset.
+    families : pandas.DataFrame
+        ``families.mode_families`` of every contact mode (index: the classifier's labels, coord ``fe_label`` of
+        ``model``).
+    assignment : pandas.DataFrame
+        ``families.table2_assignment`` (index: measured label; ``fe_mode`` a classifier label).
+    unobserved : pandas.DataFrame
+        ``families.unobserved_modes`` (index: classifier labels).
+    """
+
+    model: xr.Dataset
+    families: pd.DataFrame = field(repr=False)
+    assignment: pd.DataFrame = field(repr=False)
+    unobserved: pd.DataFrame = field(repr=False)
 
 
 def fe_modal_model(geometry: WheelsetGeometry | None = None, material=None, *, support=None, n_max: int = 10,
@@ -80,6 +106,62 @@ def fe_modal_model(geometry: WheelsetGeometry | None = None, material=None, *, s
         direction) and ``modal_mass_tread`` (mode, offset) with coords ``offset`` [m] and ``contact_r_tread`` [m];
         attrs of the wheelset model plus ``table2_rule``, ``unobserved_option``, ``unobserved_weight``,
         ``unobserved_modes``, ``unobserved_rule``, ``mode_0C_frequency_fe`` [Hz], ``mode_0C_modal_mass_fe`` [kg].
+    """
+    return fe_modal_evidence(geometry, material, support=support, n_max=n_max, f_max=f_max, refine=refine,
+                             element_size=element_size, rule=rule, fe_frequencies=fe_frequencies,
+                             unobserved=unobserved, unobserved_weight=unobserved_weight, modal_test=modal_test,
+                             prominence_db=prominence_db, zeta=zeta, offsets=offsets, merge_split=merge_split).model
+
+
+def fe_modal_evidence(geometry: WheelsetGeometry | None = None, material=None, *, support=None, n_max: int = 10,
+                      f_max: float = 6.5e3, refine: int = 1, element_size: float = WHEELSET_ELEMENT_SIZE,
+                      rule: str = "label", fe_frequencies=None, unobserved: str = "include",
+                      unobserved_weight: float = 0.5,
+                      modal_test=None, prominence_db: float = PROMINENCE_DB, zeta: float = 1e-3,
+                      offsets=DEFAULT_OFFSETS, merge_split: float = 2e-3) -> FEModalEvidence:
+    """The modal model of ``fe_modal_model`` together with its shape evidence (families, assignment, unobserved).
+
+    Parameters
+    ----------
+    geometry : WheelsetGeometry, optional
+        Default ``WheelsetGeometry()``.
+    material : Material, optional
+        Default the paper's steel.
+    support : Support, optional
+        Default free-free.
+    n_max, f_max, refine, element_size
+        FE settings (``wheelset.wheelset_modal_model``; f_max [Hz], element_size [m]).
+    rule : {"label", "receptance", "given"}
+        Table 2 assignment rule (``families.table2_assignment``).
+    fe_frequencies : Mapping[str, float], optional
+        For rule "given": measured label -> FE frequency [Hz] of its mode (e.g. ``WheelsetUpdate.table["fe_final"]``
+        of the updating that produced ``geometry``: its shape-tracked identification).
+    unobserved : {"include", "downweight", "exclude"}
+        What to do with the unobserved modes (module docstring).
+    unobserved_weight : float
+        Residue factor [1] of "downweight", in (0, 1].
+    modal_test : xarray.Dataset, optional
+        Table 2 (``workbench.paper.modal_test()`` by default).
+    prominence_db : float
+        Prominence [dB] that makes a mode a clear peak of a tread point receptance.
+    zeta : float
+        Damping ratio [1] of the prominence computation.
+    offsets : array_like
+        Lateral contact positions [m] from the back of the flange for the tread shapes.
+    merge_split : float
+        Relative split below which a symmetric/antisymmetric pair is one wheel mode (``contact_modes``).
+
+    Returns
+    -------
+    FEModalEvidence
+        ``families``, ``assignment``, ``unobserved`` (the tables the model was decided on) and ``model``, an
+        xarray.Dataset over ``mode``: frequency [Hz] (FE), damping_ratio (NaN), modal_mass [kg], psi (mode,
+        direction) at the reference contact, energy_share, ambiguous; coords n, family, m, symmetry, ``fe_label``,
+        ``table2`` (the measured label assigned, "" if none), ``unobserved`` (bool), ``axle_share``; ``psi_tread``
+        (mode, offset, direction) and ``modal_mass_tread`` (mode, offset) with coords ``offset`` [m] and
+        ``contact_r_tread`` [m]; attrs of the wheelset model plus ``table2_rule``, ``unobserved_option``,
+        ``unobserved_weight``, ``unobserved_modes``, ``unobserved_rule``, ``mode_0C_frequency_fe`` [Hz],
+        ``mode_0C_modal_mass_fe`` [kg].
     """
     if unobserved not in UNOBSERVED_OPTIONS:
         raise ModelError("unobserved", f"one of {UNOBSERVED_OPTIONS}, got {unobserved!r}")
@@ -131,7 +213,7 @@ def fe_modal_model(geometry: WheelsetGeometry | None = None, material=None, *, s
         mode_0C_frequency_fe=float(tm.frequency), mode_0C_modal_mass_fe=float(tm.modal_mass),
         reference_offset=float(tread.attrs["reference_offset"]),
         title="wheel modal model of the contact from the wheelset FE (workbench.wheelfe.wheelset_model)")
-    return out
+    return FEModalEvidence(model=out, families=fam, assignment=assign, unobserved=un)
 
 
 def modal_model_at_offset(ds: xr.Dataset, offset: float) -> xr.Dataset:
