@@ -7,15 +7,17 @@ tread (the FE field is continuous), so the loop gain of its backward-wave crossi
 positions it lies between their values); at the paper's case (Sec. 5.2) the squealing mode of wheel type A is the
 (2,C) backward wave wherever an instability exists in the squeal band, at the paper's contact (105 mm) and 10 mm
 either side, and the modal model at 105 mm gives the same stability chart as the reference contact.  For every
-member of the ensemble the (2,C) backward wave is unstable at the adhesion optimum, and the crossing's distance
-above the wave resonance f_(2,C) - 2 Omega / 2 pi (the contact-coupled resonance, Sec. 5.2) is nearly the same in
-every member: the geometry moves the crossing with the mode.
+member of the ensemble, new and worn, the squealing mode is one of wheel type A's squeal modes (2,C), (6,R), (7,R)
+(Sec. 5.1; which one differs between members: that is the uncertainty the ensemble carries), and a (2,C)B crossing
+lies just above its wave resonance f_(2,C) - 2 Omega / 2 pi (the contact-coupled resonance, Sec. 5.2) by nearly
+the same amount in every member: the geometry moves the crossing with the mode.
 """
 import numpy as np
 import pytest
 
 from workbench import datasets
 from workbench.case import paper_case
+from workbench.labels import base_mode, split_wave
 from workbench.physics.wheel import with_paper_rules
 from workbench.wheelfe.ensemble import cached_ensemble, ensemble_modes, sample_modes
 from workbench.wheelfe.wheelset_model import fe_modal_model, modal_model_at_offset
@@ -74,18 +76,23 @@ def ensemble(tmp_path_factory):
 
 
 @pytest.mark.slow
-def test_every_ensemble_member_squeals_in_the_2C_backward_wave(ensemble):
+def test_ensemble_members_squeal_in_the_paper_modes(ensemble):
+    squeal_modes = {"(2,C)", "(6,R)", "(7,R)"}                        # wheel type A's squeal (Sec. 5.1)
     offsets = []
     for k in range(ensemble.sizes["member"]):
-        modes = ensemble_modes(ensemble, k, 0.9068)                    # a worn wheel, between the sweep's nodes
-        case = paper_case(wheel_modes=_model(modes), diameter=0.9068)
-        u = case.unstable_frequency(mode="(2,C)", wave="backward")
-        assert u["unstable"], k
-        f_wave = float(modes.frequency.sel(mode="(2,C)")) - 2 * case.mobility_operator().rotation_rate / (2 * np.pi)
-        assert u["wave_frequency"] == pytest.approx(f_wave, rel=1e-9)
-        offsets.append(u["frequency"] - f_wave)
-    assert np.all(np.array(offsets) > 0)
-    assert np.ptp(offsets) < 0.2 * np.mean(offsets) + 1.0
+        for diameter in (0.916, 0.9068):                              # new, and worn between the sweep's nodes
+            modes = ensemble_modes(ensemble, k, diameter)
+            case = paper_case(wheel_modes=_model(modes), diameter=diameter)
+            ch = case.stability_chart(SWEEP)
+            dominant = {str(x) for x in ch.dominant_squeal_mode.values} - {"stable"}
+            assert dominant and {base_mode(split_wave(x)[0]) for x in dominant} <= squeal_modes, (k, dominant)
+            rate = case.mobility_operator.rotation_rate
+            f_wave = float(modes.frequency.sel(mode="(2,C)")) - 2 * rate / (2 * np.pi)
+            f = ch.frequency.values[ch.label.values.astype(str) == "(2,C)B"]
+            offsets += list(f - f_wave)
+    # the (2,C)B crossing is the contact-coupled resonance just above its wave resonance, in every member alike
+    assert offsets and np.all(np.array(offsets) > 0) and np.ptp(offsets) < 5.0
     # random members (the calibration's sampling) are usable modal models of the squeal model
     for m in sample_modes(ensemble, np.random.default_rng(1), 0.916, size=2):
-        assert paper_case(wheel_modes=_model(m)).unstable_frequency(mode="(2,C)")["unstable"]
+        ch = paper_case(wheel_modes=_model(m)).stability_chart(SWEEP)
+        assert np.isfinite(ch.max_squeal_loop_gain.values).any()

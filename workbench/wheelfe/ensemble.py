@@ -51,6 +51,7 @@ __all__ = [
     "cached_ensemble",
     "load_ensemble",
     "ensemble_modes",
+    "squeal_labels",
     "sample_modes",
 ]
 
@@ -384,8 +385,10 @@ def ensemble_modes(ens: xr.Dataset, member: int, diameter: float | None = None) 
     Returns
     -------
     xarray.Dataset
-        frequency [Hz], damping_ratio (NaN), modal_mass [kg], psi (mode, direction), coords n, symmetry,
-        table2; modes not identified at that diameter are dropped.
+        frequency [Hz], damping_ratio (NaN), modal_mass [kg], psi (mode, direction), coords n, family, symmetry,
+        table2, ensemble_label (the ensemble's own name); labels of the paper's kind (``squeal_labels``), so
+        that the squeal model takes it once damping is set (``physics.wheel.with_paper_rules``); modes not
+        identified at that diameter are dropped.
     """
     d = ens.diameter.values
     D = float(d[0] if diameter is None else diameter)
@@ -405,15 +408,63 @@ def ensemble_modes(ens: xr.Dataset, member: int, diameter: float | None = None) 
     c = phi[np.arange(len(phi)), np.argmax(np.abs(np.nan_to_num(phi)), axis=1)]
     f = (1 - w) * e.frequency.values[ia] + w * e.frequency.values[ib]
     keep = np.isfinite(f) & np.isfinite(c) & (c != 0)
+    labels, family = squeal_labels(ens)
     out = xr.Dataset(
         dict(frequency=("mode", f[keep], {"units": "Hz"}),
              damping_ratio=("mode", np.full(int(keep.sum()), np.nan), {"units": "1"}),
              modal_mass=("mode", 1.0 / c[keep] ** 2, {"units": "kg"}),
              psi=(("mode", "direction"), (phi / c[:, None])[keep], {"units": "1"})),
-        coords=dict(mode=ens.mode.values[keep], direction=[1, 2, 3], n=("mode", ens.n.values[keep]),
-                    symmetry=("mode", ens.symmetry.values[keep]), table2=("mode", ens.table2.values[keep])),
-        attrs=dict(member=int(member), diameter=D, rms_pct=float(e.rms_pct)))
+        coords=dict(mode=np.asarray(labels)[keep], direction=[1, 2, 3], n=("mode", ens.n.values[keep]),
+                    family=("mode", np.asarray(family)[keep]), symmetry=("mode", ens.symmetry.values[keep]),
+                    table2=("mode", ens.table2.values[keep]), ensemble_label=("mode", ens.mode.values[keep])),
+        attrs=dict(member=int(member), diameter=D, rms_pct=float(e.rms_pct),
+                   label_rule="Table 2 label where matched; otherwise (n,C), (n,R) or (n,0) by the largest |psi| "
+                              "of the reference (member 0, first diameter) at the contact, with a variant #k >= 2 "
+                              "(the number m of nodal circles of an axial mode is not known from the contact)"))
     return out
+
+
+def squeal_labels(ens: xr.Dataset) -> tuple[list[str], list[str]]:
+    """Mode labels of the paper's kind (``workbench.labels``) for the ensemble's modes, and their families.
+
+    A mode identified with a Table 2 mode takes its label; any other takes ``(n,C)``, ``(n,R)`` or ``(n,0)`` by the
+    direction of the largest |psi| of the reference (member 0, first diameter: 1 circumferential, 3 radial, 2 axial)
+    with a variant suffix ``#k``, k >= 2 in order of frequency, so that no such label is taken for a Table 2 mode
+    or for the paper's special modes (``(0,0)``, ``(1,R)``, whose rules in ``physics.wheel.with_paper_rules`` then
+    do not apply).
+
+    Parameters
+    ----------
+    ens : xarray.Dataset
+        ``build_ensemble`` / ``load_ensemble`` output.
+
+    Returns
+    -------
+    (list of str, list of str)
+        Labels and families over ``ens.mode``.
+    """
+    from ..labels import format_mode_label, parse_mode_label
+    psi = ens.psi.isel(member=0, diameter=0).transpose("mode", "direction").values
+    f = ens.frequency.isel(member=0, diameter=0).values
+    names = {1: "circumferential", 2: "axial", 3: "radial"}
+    labels, family = [""] * ens.sizes["mode"], [""] * ens.sizes["mode"]
+    used = {str(t) for t in ens.table2.values if str(t)}
+    count: dict = {}
+    for k in np.argsort(np.where(np.isfinite(f), f, np.inf), kind="stable"):
+        t = str(ens.table2.values[k])
+        if t:
+            labels[k], family[k] = t, parse_mode_label(t).family
+            continue
+        d = int(np.nanargmax(np.abs(np.nan_to_num(psi[k])))) + 1 if np.any(np.isfinite(psi[k])) else 2
+        fam = names[d]
+        base = format_mode_label(int(ens.n.values[k]), fam, 0 if fam == "axial" else -1)
+        v = count.get(base, 1) + 1
+        while f"{base}#{v}" in used:
+            v += 1
+        count[base] = v
+        labels[k], family[k] = f"{base}#{v}", fam
+        used.add(labels[k])
+    return labels, family
 
 
 def sample_modes(ens: xr.Dataset, rng, diameter: float | None = None, size: int = 1) -> list[xr.Dataset]:
