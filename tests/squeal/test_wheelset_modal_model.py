@@ -7,10 +7,12 @@ tread (the FE field is continuous), so the loop gain of its backward-wave crossi
 positions it lies between their values); at the paper's case (Sec. 5.2) the squealing mode of wheel type A is the
 (2,C) backward wave wherever an instability exists in the squeal band, at the paper's contact (105 mm) and 10 mm
 either side, and the modal model at 105 mm gives the same stability chart as the reference contact.  For every
-member of the ensemble, new and worn, the squealing mode is one of wheel type A's squeal modes (2,C), (6,R), (7,R)
-(Sec. 5.1; which one differs between members: that is the uncertainty the ensemble carries), and a (2,C)B crossing
-lies just above its wave resonance f_(2,C) - 2 Omega / 2 pi (the contact-coupled resonance, Sec. 5.2) by nearly
-the same amount in every member: the geometry moves the crossing with the mode.
+member of the ensemble, new and worn, with the modes of the modal test (Table 2, the unobserved excluded) the
+squealing mode above the adhesion optimum is the (2,C) backward wave (Sec. 5.2); with the unobserved modes
+included, whatever else wins there is an unobserved mode (measured: the FE's (3,C) near 6 kHz in the updated
+geometry, labelled (3,C)#2 by ``squeal_labels``), never another Table 2 mode; and the (2,C)B crossing lies just
+above its wave resonance f_(2,C) - 2 Omega / 2 pi (the contact-coupled resonance, Sec. 5.2) by nearly the same
+amount in every member: the geometry moves the crossing with the mode.
 """
 import numpy as np
 import pytest
@@ -75,21 +77,34 @@ def ensemble(tmp_path_factory):
                            folder=tmp_path_factory.mktemp("ensemble"))
 
 
+def _observed(modes):
+    """The modes with a Table 2 match and every n < 2 mode (as ``fe_modal_model(unobserved="exclude")``)."""
+    keep = [bool(str(t)) or int(n) < 2 for t, n in zip(modes.table2.values, modes.n.values)]
+    return modes.isel(mode=np.nonzero(keep)[0])
+
+
 @pytest.mark.slow
-def test_ensemble_members_squeal_in_the_paper_modes(ensemble):
-    squeal_modes = {"(2,C)", "(6,R)", "(7,R)"}                        # wheel type A's squeal (Sec. 5.1)
+def test_ensemble_members_squeal_in_the_2C_mode(ensemble):
     offsets = []
     for k in range(ensemble.sizes["member"]):
         for diameter in (0.916, 0.9068):                              # new, and worn between the sweep's nodes
-            modes = ensemble_modes(ensemble, k, diameter)
-            case = paper_case(wheel_modes=_model(modes), diameter=diameter)
-            ch = case.stability_chart(SWEEP)
-            dominant = {str(x) for x in ch.dominant_squeal_mode.values} - {"stable"}
-            assert dominant and {base_mode(split_wave(x)[0]) for x in dominant} <= squeal_modes, (k, dominant)
-            rate = case.mobility_operator.rotation_rate
-            f_wave = float(modes.frequency.sel(mode="(2,C)")) - 2 * rate / (2 * np.pi)
-            f = ch.frequency.values[ch.label.values.astype(str) == "(2,C)B"]
-            offsets += list(f - f_wave)
+            every = ensemble_modes(ensemble, k, diameter)
+            for modes, unobserved in ((_observed(every), False), (every, True)):
+                case = paper_case(wheel_modes=_model(modes), diameter=diameter)
+                ch = case.stability_chart(SWEEP)
+                above = [str(x) for c, x in zip(ch.creepage.values, ch.dominant_squeal_mode.values) if c >= 0.007]
+                if not unobserved:
+                    # the modes of the modal test: (2,C)B squeals above the adhesion optimum (Sec. 5.2)
+                    assert set(above) == {"(2,C)B"}, (k, diameter, above)
+                else:
+                    # with the unobserved modes: anything else that wins is one of them (a mode not in Table 2)
+                    other = {base_mode(split_wave(x)[0]) for x in above} - {"(2,C)"}
+                    t2 = {str(t) for t in modes.table2.values if str(t)}
+                    assert not (other & t2), (k, diameter, other)
+                rate = case.mobility_operator.rotation_rate
+                f_wave = float(modes.frequency.sel(mode="(2,C)")) - 2 * rate / (2 * np.pi)
+                f = ch.frequency.values[ch.label.values.astype(str) == "(2,C)B"]
+                offsets += list(f - f_wave)
     # the (2,C)B crossing is the contact-coupled resonance just above its wave resonance, in every member alike
     assert offsets and np.all(np.array(offsets) > 0) and np.ptp(offsets) < 5.0
     # random members (the calibration's sampling) are usable modal models of the squeal model
