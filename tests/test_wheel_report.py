@@ -122,7 +122,7 @@ def test_wheelset_section_matches_its_csv_and_the_shipped_update(out):
     md = (out / "report.md").read_text()
     tor = read(out / "wheelset_torsion.csv")
     # (0,C) of the wheelset FE: near the measured 111.3 Hz, its modal mass near the rigid-disc 2 J / R^2
-    assert np.allclose(tor["error_pct"], 100 * (tor["f_fe"] / 111.3 - 1), atol=1e-4)
+    assert np.allclose(tor["error_pct"], 100 * (tor["f_fe"] / 111.3 - 1), atol=2e-3)    # CSV: 6 digits
     assert np.all(np.abs(tor["error_pct"]) < 10) and np.all(np.abs(tor["mass_ratio"] - 1) < 0.05)
     got = re.search(r"default geometry: \(0,C\) \*\*([0-9.]+) Hz\*\*.*modal mass at the contact \*\*([0-9.]+) kg", md)
     assert float(got.group(1)) == pytest.approx(tor["f_fe"].iloc[0], abs=0.006)
@@ -133,13 +133,13 @@ def test_wheelset_section_matches_its_csv_and_the_shipped_update(out):
     k = u["in_rms"]
     e0 = 100 * (u.loc[k, "fe_before"] / u.loc[k, "measured"] - 1)
     e1 = 100 * (u.loc[k, "fe_after"] / u.loc[k, "measured"] - 1)
-    np.testing.assert_allclose(e1, u.loc[k, "error_after_pct"], rtol=1e-5, atol=1e-4)
+    np.testing.assert_allclose(e1, u.loc[k, "error_after_pct"], rtol=1e-4, atol=2e-3)
     rms0, rms1 = float(np.sqrt(np.mean(e0**2))), float(np.sqrt(np.mean(e1**2)))
     got = re.search(r"ours: RMS \*\*([0-9.]+) % -> ([0-9.]+) %\*\*", md)
     assert float(got.group(1)) == pytest.approx(rms0, abs=0.006)
     assert float(got.group(2)) == pytest.approx(rms1, abs=0.006)
     shipped = load_update(datasets.fetch("wheel/wheelset_update.json"))
-    assert shipped.rms_final == pytest.approx(rms1, abs=1e-4) and shipped.rms_start == pytest.approx(rms0, abs=1e-4)
+    assert shipped.rms_final == pytest.approx(rms1, abs=2e-3) and shipped.rms_start == pytest.approx(rms0, abs=2e-3)
     assert rms1 < rms0                                      # the updating improves on its start
     pe = 100 * (u.loc[k, "paper_fe"] / u.loc[k, "measured"] - 1)
     assert float(np.sqrt(np.mean(pe**2))) == pytest.approx(3.22, abs=0.005)   # the paper's FE (Sec. 4.2)
