@@ -214,7 +214,7 @@ def _cannot_explain(bank, observed, held, classes, what_if: bool) -> pd.DataFram
 def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel | str | None = None,
                    forward: np.ndarray | None = None, classes=None, covariates: pd.DataFrame | None = None,
                    n_samples: int = 64, seed: int = 0, scheduler="threads", mcmc: bool = True,
-                   n_walkers: int = 24, n_steps: int = 600, n_splits: int = 5, n_boot: int = 1000,
+                   n_walkers: int = 24, n_steps: int = 1500, n_splits: int = 5, n_boot: int = 1000,
                    n_permutations: int = 999, frequency_sd: float | None = DEFAULT_FREQUENCY_SD,
                    cache: bool = True, what_if: bool = True, sobol_rows: int = 8192,
                    reference_theta=None) -> CalibrationResult:
@@ -246,7 +246,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     mcmc : bool
         Run emcee after the MAP + Laplace fit.
     n_walkers, n_steps : int
-        emcee walkers and steps.
+        emcee walkers and steps (1500: at 600 the split R-hat of the shipped campaign was 1.3-1.5; the
+        autocorrelation time is about 30 steps, the first third is burn-in).
     n_splits : int
         Cross-validation folds.
     n_boot, n_permutations : int
