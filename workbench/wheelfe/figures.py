@@ -76,9 +76,9 @@ def mode_shapes_figure(mesh, modes: dict, scale: float = 0.06) -> Figure:
         deformed = nodes + s * shape[:, :2]  # (r + s U_r, z + s U_z)
         ax.add_collection(LineCollection(_edges(nodes, mesh.elements), colors="0.8", linewidths=0.4))
         ax.add_collection(LineCollection(_edges(deformed, mesh.elements), colors="0.25", linewidths=0.5))
-        sc = ax.scatter(
-            deformed[:, 1], deformed[:, 0], c=shape[:, 2] / amp, s=2.5, linewidths=0, cmap="coolwarm", vmin=-1, vmax=1
-        )
+        ut = np.max(np.abs(shape[:, 2]))      # each mode's circumferential motion on its own scale
+        sc = ax.scatter(deformed[:, 1], deformed[:, 0], c=shape[:, 2] / ut if ut > 0 else shape[:, 2], s=4,
+                        linewidths=0, cmap="coolwarm", vmin=-1, vmax=1)
         if c is not None:
             p0 = nodes[c]
             d = np.array([psi[1], psi[2]], float)  # (axial, radial) at the contact
@@ -104,14 +104,16 @@ def mode_shapes_figure(mesh, modes: dict, scale: float = 0.06) -> Figure:
             ax.plot(p0[1], p0[0], "o", color="tab:red", ms=5)
         ax.set_aspect("equal")
         ax.autoscale_view()
-        ax.set_title(f"{label}  {f:.0f} Hz (n = {n})\npsi = ({psi[0]:+.2f}, {psi[1]:+.2f}, {psi[2]:+.2f})", fontsize=9)
+        ax.set_title(f"{label}  {f:.0f} Hz (n = {n})\npsi = ({psi[0]:+.2f}, {psi[1]:+.2f}, {psi[2]:+.2f})\n"
+                     f"max|U_theta| / max|U| = {ut / amp if amp > 0 else 0:.2f}", fontsize=11)
         ax.set_xlabel("z [m]")
         ax.set_ylabel("r [m]")
-    fig.colorbar(sc, ax=axes[0, -1], shrink=0.6, label="U_theta / max|U| (circumferential, out of plane)")
+    fig.colorbar(sc, ax=axes[0, -1], shrink=0.8,
+                 label="U_theta / max|U_theta| of each mode (circumferential, out of the section's plane)")
     fig.suptitle(
         "mode shapes: deformed section (grey: undeformed); red arrow = contact displacement "
         "(psi2 axial, psi3 radial), purple = components",
-        fontsize=9,
+        fontsize=13,
     )
     return fig
 
@@ -151,33 +153,44 @@ def fe_vs_measured_figure(table, stats: dict | None = None) -> Figure:
 
 
 def dfdD_figure(dfdD, sweep=None, modes=("(2,C)", "(6,R)", "(7,R)")) -> Figure:
+    """df/dD per Table 2 mode (bars coloured by family) and the squeal modes over the wear sweep (right panel;
+    diameter increasing to the right, so a frequency that falls as the wheel grows falls on the plot).  The squeal
+    modes have one colour each in both panels (their bars outlined in it)."""
+    from matplotlib.patches import Patch
     t = dfdD[dfdD["table2"]] if "table2" in dfdD else dfdD
     t = t.reset_index(drop=True)
+    mode_colours = {m: c for m, c in zip(modes, ("tab:red", "tab:purple", "tab:brown", "tab:pink"))}
     ncol = 2 if sweep is not None else 1
-    fig, axes = plt.subplots(1, ncol, figsize=(6 * ncol, 4.6), constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(1, ncol, figsize=(6.5 * ncol, 4.8), constrained_layout=True, squeeze=False)
     ax = axes[0, 0]
     x = np.arange(len(t))
-    ax.bar(x, t["slope_Hz_per_mm"], color=[_FAMILY_COLOURS.get(f, "0.5") for f in t["family"]])
+    bars = ax.bar(x, t["slope_Hz_per_mm"], color=[_FAMILY_COLOURS.get(f, "0.5") for f in t["family"]])
+    for bar, m in zip(bars, t["mode"]):
+        if m in mode_colours:
+            bar.set_edgecolor(mode_colours[m])
+            bar.set_linewidth(2.5)
     ax.axhline(0, color="k", lw=0.8)
     ax.set_xticks(x, t["mode"], rotation=60, fontsize=8)
     ax.set_ylabel("df/dD [Hz/mm] (fit 916-870 mm)")
-    ax.set_title(
-        "FE frequency change per mm of tread diameter\n(blue axial, orange radial, green circumferential)", fontsize=9
-    )
+    ax.set_title("FE frequency change per mm of tread diameter", fontsize=10)
+    handles = [Patch(color=c, label=f) for f, c in _FAMILY_COLOURS.items()]
+    handles += [Patch(facecolor="none", edgecolor=c, lw=2.5, label=f"{m} (right panel)")
+                for m, c in mode_colours.items() if m in set(t["mode"])]
+    ax.legend(handles=handles, fontsize=7, title="bar colour: family; outline: squeal mode", title_fontsize=7)
     ax.grid(alpha=0.3, axis="y")
     if sweep is not None:
         ax = axes[0, 1]
         D = sweep.diameter.values * 1e3
+        order = np.argsort(D)
         for m in modes:
             if m in sweep.mode.values:
                 f = sweep.frequency.sel(mode=m).values
                 row = dfdD[dfdD["mode"] == m]
                 slope = float(row["slope_Hz_per_mm"].iloc[0]) if len(row) else np.nan
-                ax.plot(D, f, "o-", ms=3, label=f"{m}: {slope:+.2f} Hz/mm")
-        ax.set_xlabel("tread diameter [mm]")
+                ax.plot(D[order], f[order], "o-", ms=3, color=mode_colours.get(m), label=f"{m}: {slope:+.2f} Hz/mm")
+        ax.set_xlabel("tread diameter [mm] (worn 870 -> new 916)")
         ax.set_ylabel("FE frequency [Hz]")
-        ax.invert_xaxis()
-        ax.set_title("squeal modes (Sec. 5.1) over the wear sweep (MAC-tracked)", fontsize=9)
+        ax.set_title("squeal modes (Sec. 5.1) over the wear sweep (MAC-tracked)", fontsize=10)
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     return fig
