@@ -65,7 +65,7 @@ def mode_shapes_figure(mesh, modes: dict, scale: float = 0.06) -> Figure:
 
     Each shape is drawn with its largest displacement = ``scale`` x the section height."""
     k = len(modes)
-    fig, axes = plt.subplots(1, k, figsize=(3.4 * k + 1.0, 5.4), constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(1, k, figsize=(3.6 * k + 1.6, 6.0), constrained_layout=True, squeeze=False)
     nodes = mesh.nodes
     height = np.ptp(nodes[:, 0])
     c = mesh.points.get("contact")
@@ -108,12 +108,11 @@ def mode_shapes_figure(mesh, modes: dict, scale: float = 0.06) -> Figure:
                      f"max|U_theta| / max|U| = {ut / amp if amp > 0 else 0:.2f}", fontsize=11)
         ax.set_xlabel("z [m]")
         ax.set_ylabel("r [m]")
-    fig.colorbar(sc, ax=axes[0, -1], shrink=0.8,
-                 label="U_theta / max|U_theta| of each mode (circumferential, out of the section's plane)")
+    fig.colorbar(sc, ax=axes[0, -1], shrink=0.8, label="U_theta / max|U_theta| of the mode")
     fig.suptitle(
-        "mode shapes: deformed section (grey: undeformed); red arrow = contact displacement "
-        "(psi2 axial, psi3 radial), purple = components",
-        fontsize=13,
+        "mode shapes: deformed section (grey: undeformed), colour: circumferential motion\n"
+        "red arrow: contact displacement (psi2 axial, psi3 radial); purple: its components",
+        fontsize=12,
     )
     return fig
 
