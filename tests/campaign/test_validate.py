@@ -143,3 +143,12 @@ def test_cli(tmp_path, capsys, pick_events):
     assert "accuracy" in printed and "kappa" in printed and "log-loss" in printed and "warning: " in printed
     assert (out / "summary.md").read_text().startswith("**SYNTHETIC")
     assert main(["validate", "--events", str(path), "--wheel-type", "Q", "--out", str(out), "--no-progress"]) == 2
+
+
+def test_each_warning_text_once():
+    """The forward and the calibrated hypotheses can raise the same warning: the result lists it once, in order."""
+    from types import SimpleNamespace
+
+    from workbench.campaign.validate import ValidationResult
+    steps = (SimpleNamespace(warnings=("a", "b")), SimpleNamespace(warnings=()), SimpleNamespace(warnings=("b", "c")))
+    assert ValidationResult.warnings.fget(SimpleNamespace(steps=steps)) == ("a", "b", "c")

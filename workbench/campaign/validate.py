@@ -715,8 +715,9 @@ class ValidationResult:
 
     @property
     def warnings(self) -> tuple[str, ...]:
-        """Every step's warnings, in step order."""
-        return tuple(w for s in self.steps for w in s.warnings)
+        """Every step's warnings, in step order, each text once (the forward and the calibrated hypotheses can raise
+        the same one)."""
+        return tuple(dict.fromkeys(w for s in self.steps for w in s.warnings))
 
     @property
     def notes(self) -> tuple[str, ...]:
