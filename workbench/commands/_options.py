@@ -23,7 +23,7 @@ from typing import Iterator
 
 from ..errors import OptionError
 
-__all__ = ["LIMITS", "number", "in_range", "count_of", "work_size", "output", "output_file", "inputs_of"]
+__all__ = ["LIMITS", "number", "in_range", "count_of", "work_size", "output", "inputs_of"]
 
 #: the largest work a command accepts: (count, bytes per item, what the item is); the memory per item is measured
 #: (``workbench mobility``: 1 kB per frequency; a stability chart about 12 kB per creepage)
@@ -217,20 +217,3 @@ def output(args, command: str) -> Iterator[Path]:
     from ..io.atomic import atomic_output
     with atomic_output(args.out, command=f"workbench {command}", inputs=inputs_of(args)) as tmp:
         yield tmp
-
-
-def output_file(path) -> Path:
-    """Refuse, before any work, an output FILE that cannot be written (:func:`workbench.io.atomic.check_output_file`).
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        The ``--out`` of a command that writes one file.
-
-    Returns
-    -------
-    pathlib.Path
-        The absolute path.
-    """
-    from ..io.atomic import check_output_file
-    return check_output_file(path)

@@ -147,6 +147,17 @@ def _checked(path, probe_lock: bool) -> Path:
                                     "refusing to replace it; give a new or empty directory")
         if not os.access(target, os.W_OK | os.X_OK):
             raise OutputError(path, "is not writable")
+    ancestor = _writable_ancestor(path, target)
+    _probe(path, ancestor)
+    holder = _holder(target) if probe_lock else None
+    if holder is not None:
+        raise OutputError(path, f"another run (pid {holder}) is writing into it: wait for it or choose another "
+                                "--out")
+    return target
+
+
+def _writable_ancestor(path, target: Path) -> Path:
+    """The nearest existing ancestor of ``target``, refused unless it is a directory this process may write into."""
     ancestor = target.parent
     while not ancestor.exists():
         ancestor = ancestor.parent
@@ -154,12 +165,7 @@ def _checked(path, probe_lock: bool) -> Path:
         raise OutputError(path, f"lies under {ancestor}, which is a file, not a directory")
     if not os.access(ancestor, os.W_OK | os.X_OK):
         raise OutputError(path, f"cannot be written: {ancestor} is not writable")
-    _probe(path, ancestor)
-    holder = _holder(target) if probe_lock else None
-    if holder is not None:
-        raise OutputError(path, f"another run (pid {holder}) is writing into it: wait for it or choose another "
-                                "--out")
-    return target
+    return ancestor
 
 
 def _probe(path, directory: Path) -> None:
@@ -385,13 +391,7 @@ def check_output_file(path) -> Path:
         raise OutputError(path, "is a directory: --out names the file to write")
     if target.exists() and not target.is_file():
         raise OutputError(path, "is not a regular file (a device or a pipe): --out names the file to write")
-    ancestor = target.parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise OutputError(path, f"lies under {ancestor}, which is a file, not a directory")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise OutputError(path, f"cannot be written: {ancestor} is not writable")
+    ancestor = _writable_ancestor(path, target)
     if target.exists() and not os.access(target, os.W_OK):
         raise OutputError(path, "is not writable")
     _probe(path, ancestor)
