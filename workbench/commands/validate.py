@@ -55,8 +55,8 @@ def register(sub) -> None:
 
 
 def check(args):
-    """The options and the input files, before any work; returns the events and the wheel-load sample, loaded
-    (None: the shipped default)."""
+    """The options and the input files, before any work; returns the events, the wheel-load sample (None: the
+    shipped default) and the uncertainty model (None: no calibration), loaded."""
     from ..io import load_events, load_wheel_loads
     from ._options import work_size
     work_size("--n-creepage", args.n_creepage, "prior")
@@ -68,8 +68,8 @@ def check(args):
     dialect = dict(sep=args.sep, decimal=args.decimal)     # a CSV of one's own in another dialect (--sep, --decimal)
     # bad files are refused now, not after the model runs
     events = None if args.events is None else load_events(args.events, **dialect)
-    _uncertainty(args)            # a bad uncertainty file too
-    return events, None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads, **dialect)
+    wheel_loads = None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads, **dialect)
+    return events, wheel_loads, _uncertainty(args)      # a bad uncertainty file too
 
 
 _LOCAL_SCHEDULERS = ("threads", "processes", "sync", "synchronous", "single-threaded")
@@ -103,12 +103,12 @@ def _uncertainty(args):
 
 def run(args) -> int:
     from ._options import output
-    events, wheel_loads = check(args)
+    events, wheel_loads, uncertainty = check(args)
     with output(args, "validate") as out:
-        return _run(args, out, events, wheel_loads)
+        return _run(args, out, events, wheel_loads, uncertainty)
 
 
-def _run(args, out, events, wheel_loads) -> int:
+def _run(args, out, events, wheel_loads, uncertainty) -> int:
     import warnings
 
     from ..campaign.summary import headline_text
@@ -120,7 +120,7 @@ def _run(args, out, events, wheel_loads) -> int:
                        n_creepage=args.n_creepage, wheel_loads=wheel_loads, load_method=args.load_method,
                        n_boot=args.n_boot, n_permutations=args.n_permutations,
                        on_bad="error" if args.strict else "warn", progress=not args.no_progress,
-                       calibrate=not args.no_calibrate, uncertainty=_uncertainty(args), n_samples=args.n_samples,
+                       calibrate=not args.no_calibrate, uncertainty=uncertainty, n_samples=args.n_samples,
                        mcmc=not args.no_mcmc, cache=not args.no_cache)
     print(headline_text(res))
     print(f"wrote {len(res.files)} files to {args.out} (summary: {args.out / 'summary.md'})")
