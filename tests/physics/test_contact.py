@@ -112,3 +112,14 @@ def test_invalid(field, value):
     with pytest.raises(ModelError) as err:
         C.replace(**{field: value})
     assert err.value.argument == field
+
+
+def test_split_of_many_loads_equals_at_load_per_load():
+    """``at_load`` of an array of loads, split: the parameters of ``at_load`` of each load alone (to rounding)."""
+    base = ContactParams()
+    q = np.array([9e3, 13e3, 20e3, 24e3, 31e3])
+    for c, qq in zip(base.at_load(q).split(), q):
+        one = base.at_load(float(qq))
+        for k in ("kh", "a", "b", "poisson", "wheel_load"):
+            assert getattr(c, k) == pytest.approx(getattr(one, k), rel=1e-15)
+        assert isinstance(c.kh, float) and c.tangential_form == one.tangential_form

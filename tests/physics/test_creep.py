@@ -183,3 +183,40 @@ def test_combined_creepage_sec_7():
     assert float(const.mu_resultant(0.5, np.deg2rad(186.3))) == pytest.approx(0.5, rel=5e-3)
     with pytest.raises(ModelError):
         direction_coefficient(np.nan, 5.31, 4.8)
+
+
+def test_optima_of_many_laws_agree_with_brentq_per_law():
+    """The vectorised adhesion maximum (bisection of the same brackets) against ``optimum`` (brentq) law by law,
+    over random laws of the three friction laws, including constant friction where there is no maximum in (0, 1)
+    for some parameters (NaN there, where ``optimum`` raises)."""
+    from workbench.physics.creep import law_groups, optimum_creepages
+    rng = np.random.default_rng(3)
+    laws = [LAW.replace(wheel_load=float(rng.uniform(8e3, 4e4)), speed=float(rng.uniform(3.0, 30.0)),
+                        mu0=float(rng.uniform(0.2, 0.6)), k_s=float(rng.uniform(0.05, 1.0)),
+                        a=float(rng.uniform(3e-3, 6e-3)), friction=fr)
+            for _ in range(40) for fr in ("kraft", "polach", "constant")]
+    got = optimum_creepages(laws)
+    for law, lam in zip(laws, got):
+        try:
+            ref = law.optimum()[0]
+        except ModelError:
+            assert np.isnan(lam)
+            continue
+        assert lam == pytest.approx(ref, rel=1e-11, abs=0)
+        assert law.gradient(lam) == pytest.approx(0.0, abs=1e-9 * law.initial_slope)
+    assert np.isfinite(got).sum() >= 80                       # Kraft and Polach laws all have a maximum
+    rows, group = law_groups(laws)[0]
+    lam, mu1 = group.optima()
+    assert lam.shape == (rows.size,)
+    np.testing.assert_allclose(mu1, group.mu1(lam), rtol=1e-15)
+
+
+def test_split_gives_the_scalar_laws():
+    """A law with array fields split into its scalar laws: each equal to the law built and validated alone."""
+    q = np.array([1.2e4, 2.0e4, 3.1e4])
+    v = np.array([8.0, 16.7, 22.0])
+    parts = LAW.replace(wheel_load=q, speed=v).split()
+    assert len(parts) == 3
+    for law, qq, vv in zip(parts, q, v):
+        assert law == LAW.replace(wheel_load=float(qq), speed=float(vv))
+        assert law.mu1(0.006) == LAW.replace(wheel_load=float(qq), speed=float(vv)).mu1(0.006)

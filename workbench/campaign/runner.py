@@ -469,11 +469,13 @@ def event_batch(diameter, wheel_load, speed, *, modal_model: str = "sweep", slop
                    bool(scale_creep_axes), float(diameter_step))
     labels, n, f, zeta, mass, psi = _modal_arrays(_rounded(d, diameter_step), opt)
     base = _base_case()
-    contact = [base.contact.at_load(float(x), method=load_method) for x in q]
-    creep = []
-    for x, s_, c in zip(q, v, contact):
-        law = base.creep.replace(wheel_load=float(x), speed=float(s_))
-        creep.append(law.replace(a=float(c.a), b=float(c.b)) if scale_creep_axes else law)
+    # every event's contact and creep law from one validated set of arrays (``at_load`` and the law of many
+    # loads), split into the per-row objects of the batch
+    contacts = base.contact.at_load(q, method=load_method)
+    axes = dict(a=contacts.a, b=contacts.b) if scale_creep_axes else {}
+    laws = base.creep.replace(wheel_load=np.broadcast_to(q, v.shape).copy(), speed=np.broadcast_to(v, q.shape).copy(),
+                              **axes)
+    contact, creep = contacts.split(), laws.split()
     return ChartBatch(labels=labels, n=n, frequency=f, damping_ratio=zeta, modal_mass=mass, psi=psi, speed=v,
                       radius=d / 2.0, contact=contact, creep=creep, track=base.track)
 
@@ -481,29 +483,37 @@ def event_batch(diameter, wheel_load, speed, *, modal_model: str = "sweep", slop
 def _run_batch(batch, grid, weights, opt):
     from threadpoolctl import threadpool_limits
 
+    from ..physics.creep import optimum_creepages
     from ..squeal.batch import batch_charts
     with threadpool_limits(limits=1):
         charts = batch_charts(batch, grid, method="fast", f_max=opt.f_max, squeal_band=opt.squeal_band)
+    # the chart's arrays once for all rows: the distinct labels' base modes, the prior weight of each (row,
+    # label) summed in creepage order (as the per-event path sums them)
+    raw = np.asarray(charts["dominant_squeal_mode"].values).astype(str)
+    names, code = np.unique(raw, return_inverse=True)
+    code = code.reshape(raw.shape)
+    base = [base_mode(x) for x in names]
+    modes = sorted(set(base))
+    code = np.array([modes.index(b) for b in base], np.intp)[code] if names.size else code
+    R, C = code.shape
+    weight = np.zeros((R, len(modes)))
+    count = np.zeros((R, len(modes)), np.intp)
+    rows = np.repeat(np.arange(R), C)
+    np.add.at(weight, (rows, code.ravel()), np.tile(np.asarray(weights, float), R))
+    np.add.at(count, (rows, code.ravel()), 1)
+    labels = np.asarray(modes, dtype=object)[code] if modes else np.empty((R, C), object)
+    freq = np.asarray(charts["dominant_squeal_frequency"].values, float)
+    gain = np.asarray(charts["max_squeal_loop_gain"].values, float)
+    optimum = optimum_creepages(batch.creep)
     out = []
-    for r in range(batch.rows):
-        labels = [base_mode(x) for x in charts["dominant_squeal_mode"].values[r]]
-        prob: dict[str, float] = {}
-        for lab, w in zip(labels, weights):
-            prob[lab] = prob.get(lab, 0.0) + float(w)
+    for r in range(R):
         c, law = batch.contact[r], batch.creep[r]
-        out.append({"prob": prob, "labels": labels,
-                    "frequency": np.asarray(charts["dominant_squeal_frequency"].values[r], float),
-                    "gain": np.asarray(charts["max_squeal_loop_gain"].values[r], float),
+        hit = np.flatnonzero(count[r])
+        out.append({"prob": {modes[k]: float(weight[r, k]) for k in hit}, "labels": labels[r].tolist(),
+                    "frequency": freq[r], "gain": gain[r],
                     "kh": float(c.kh), "wheel_load": float(law.wheel_load), "speed": float(law.speed),
-                    "a": float(c.a), "b": float(c.b), "optimum_creepage": _optimum(law)})
+                    "a": float(c.a), "b": float(c.b), "optimum_creepage": float(optimum[r])})
     return out
-
-
-def _optimum(law) -> float:
-    try:
-        return float(law.optimum()[0])
-    except ModelError:
-        return float("nan")
 
 
 # ------------------------------------------------------------------------------------------- all events
@@ -621,10 +631,14 @@ def _compute(tasks, chunks, client, scheduler, bar) -> tuple[list, str]:
     return _compute_local(sched, tasks, bar), sched
 
 
-def _chunks(d: np.ndarray, client, chunk_size, fast: bool = False) -> list[np.ndarray]:
-    """Event indices in chunks, sorted by diameter so that the per-process modal-model cache hits."""
+def _chunks(d: np.ndarray, client, chunk_size, fast: bool = False, serial: bool = False) -> list[np.ndarray]:
+    """Event indices in chunks, sorted by diameter so that the per-process modal-model cache hits; ``serial`` (the
+    synchronous scheduler): the batched kernel's rows in as few chunks as its memory allows (chunks there only cost
+    per-chunk overhead)."""
     n = d.size
     order = np.argsort(d, kind="stable")
+    if chunk_size is None and fast and serial:
+        chunk_size = max(1, min(2048, n))
     if chunk_size is None:
         n_workers = 2 if client is None else max(1, len(client.scheduler_info().get("workers", {})) or 1)
         chunk_size = (max(1, min(2048, math.ceil(n / (2 * n_workers)))) if fast else
@@ -709,7 +723,8 @@ def run_events(events: xr.Dataset, wheel_type: str | None = "A", *, modal_model:
         fe_wear_slopes()   # fail early (and warm this process's cache) if the FE table is unavailable
     client = _client_for(scheduler)
     if method == "fast":
-        chunks = _chunks(d, client, chunk_size, fast=True)
+        chunks = _chunks(d, client, chunk_size, fast=True,
+                         serial=client is None and scheduler in ("sync", "synchronous", "single-threaded"))
         batch = event_batch(d, q, v, modal_model=modal_model, slopes=slopes, fe_slopes=fe_slopes,
                             load_method=load_method, scale_creep_axes=scale_creep_axes, diameter_step=diameter_step)
         tasks = [dask.delayed(_run_batch, pure=False)(batch.subset(idx), grid, weights, opt) for idx in chunks]

@@ -294,6 +294,27 @@ class ContactParams:
         """
         return dataclasses.asdict(self)
 
+    def split(self) -> tuple["ContactParams", ...]:
+        """The scalar parameter sets of one with array-valued fields (e.g. :meth:`at_load` of many loads), one per
+        point (flattened), without validating each again (the array fields were validated as a whole).
+
+        Returns
+        -------
+        tuple of ContactParams
+            One per element of the fields' broadcast shape, in C order.
+        """
+        numeric = ("kh", "a", "b", "poisson", "wheel_load")
+        shape = np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in numeric))
+        cols = {k: np.broadcast_to(np.asarray(getattr(self, k), float), shape).ravel().tolist() for k in numeric}
+        out = []
+        for i in range(int(np.prod(shape, dtype=np.int64))):
+            c = object.__new__(ContactParams)
+            for k, col in cols.items():
+                object.__setattr__(c, k, col[i])
+            object.__setattr__(c, "tangential_form", self.tangential_form)
+            out.append(c)
+        return tuple(out)
+
     def at_load(self, wheel_load, method: str = "power", load_ref: float | None = None) -> "ContactParams":
         """The parameters for another wheel load (per-event runs).
 

@@ -49,7 +49,8 @@ from scipy.optimize import brentq
 from .. import datasets, paper, ranges
 from ..errors import ModelError
 
-__all__ = ["CreepLaw", "kalker_coefficients", "direction_coefficient", "KALKER_TABLE"]
+__all__ = ["CreepLaw", "kalker_coefficients", "direction_coefficient", "KALKER_TABLE", "law_groups",
+           "optimum_creepages"]
 
 KALKER_TABLE = "paper/kalker_coefficients.csv"   # registry name of Kalker's table (workbench.datasets)
 _LAWS = ("kraft", "polach", "constant")
@@ -363,6 +364,93 @@ class CreepLaw:
         lam = brentq(f, *br, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200)
         return lam, float(self._pos(lam)[0])
 
+    def optima(self) -> tuple[np.ndarray, np.ndarray]:
+        """The adhesion maximum for lambda > 0 (Sec. 3.1, Fig. 2) of a law with array-valued fields, every point at
+        once: the root of d mu1 / d lambda = 0 (Eqs. 7-9 differentiated, :meth:`gradient`).
+
+        The same bracket as :meth:`optimum` (the first sign change of the gradient on the geometric ladder
+        ``1e-7 * 1.25^k``, capped at 0.999), then bisection of every bracket at once down to two adjacent floating
+        point numbers (or a bracket narrower than ``1e-15 + 4 eps lambda``, brentq's tolerance in
+        :meth:`optimum`): the answers agree with :meth:`optimum` to that tolerance.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (creepage [1], mu1 [1]) of the broadcast shape of the fields; NaN where the adhesion curve has no
+            maximum in (0, 1).
+        """
+        shape = np.broadcast_shapes(*(np.shape(getattr(self, f.name)) for f in dataclasses.fields(self)
+                                      if f.name not in ("friction", "kraft_weights", "kraft_velocities")))
+
+        def f(lam):
+            return np.broadcast_to(self._pos(lam)[1], shape).ravel()
+        n = int(np.prod(shape, dtype=np.int64))
+        x = 1e-7
+        f_lo = np.sign(f(np.full(shape, x)))
+        lo, hi = np.full(n, np.nan), np.full(n, np.nan)
+        open_ = np.ones(n, bool)
+        while x < 0.999 and open_.any():              # the ladder of ``_bracket``, for every point
+            nxt = min(x * 1.25, 0.999)
+            new = open_ & (np.sign(f(np.full(shape, nxt))) != f_lo)
+            lo[new], hi[new] = x, nxt
+            open_ &= ~new
+            x = nxt
+        ok = np.isfinite(lo)
+        if ok.any():
+            sub = self._take(np.flatnonzero(ok), shape)
+            a, b = lo[ok], hi[ok]
+            sa = np.sign(sub._pos(a)[1])
+            for _ in range(200):
+                m = 0.5 * (a + b)
+                wide = (b - a > 1e-15 + 4 * np.finfo(float).eps * np.abs(m)) & (m > a) & (m < b)
+                if not wide.any():
+                    break
+                sm = np.sign(sub._pos(m)[1])
+                left = wide & (sm != sa)                  # the sign change is in [a, m]
+                b = np.where(left, m, b)
+                a = np.where(wide & ~left, m, a)
+            lo[ok] = 0.5 * (a + b)
+        lam = lo.reshape(shape)
+        mu1 = np.full(n, np.nan)
+        if ok.any():
+            mu1[ok] = sub._pos(lo[ok])[0]
+        return lam, mu1.reshape(shape)
+
+    def _take(self, idx, shape) -> "CreepLaw":
+        """The law at some of the (flattened) points of its broadcast field shape (array fields, unvalidated copy
+        of validated values)."""
+        out = object.__new__(type(self))
+        for fld in dataclasses.fields(self):
+            v = getattr(self, fld.name)
+            if fld.name not in ("friction", "kraft_weights", "kraft_velocities"):
+                v = np.broadcast_to(np.asarray(v, float), shape).ravel()[idx]
+            object.__setattr__(out, fld.name, v)
+        return out
+
+    def split(self) -> tuple["CreepLaw", ...]:
+        """The scalar laws of a law with array-valued fields, one per point (flattened), without validating each
+        again (the array fields were validated as a whole).
+
+        Returns
+        -------
+        tuple of CreepLaw
+            One law per element of the fields' broadcast shape, in C order.
+        """
+        numeric = [f.name for f in dataclasses.fields(self)
+                   if f.name not in ("friction", "kraft_weights", "kraft_velocities")]
+        shape = np.broadcast_shapes(*(np.shape(getattr(self, k)) for k in numeric))
+        cols = {k: np.broadcast_to(np.asarray(getattr(self, k), float), shape).ravel().tolist() for k in numeric}
+        fixed = {k: getattr(self, k) for k in ("friction", "kraft_weights", "kraft_velocities")}
+        out = []
+        for i in range(int(np.prod(shape, dtype=np.int64))):
+            law = object.__new__(CreepLaw)
+            for k, col in cols.items():
+                object.__setattr__(law, k, col[i])
+            for k, v in fixed.items():
+                object.__setattr__(law, k, v)
+            out.append(law)
+        return tuple(out)
+
     def steepest_falling_gradient(self) -> tuple[float, float]:
         """Where the falling gradient is steepest (Sec. 5.2): the first root of d2 mu1 / d lambda2 beyond the optimum.
 
@@ -441,6 +529,55 @@ class CreepLaw:
             d mu_r / d lambda_r [1].
         """
         return self.resultant(phi, c22).gradient(creepage_r)
+
+
+_NUMERIC = ("mu0", "k_a", "k_s", "shear_modulus", "a", "b", "wheel_load", "c11", "speed", "A", "B")
+
+
+def law_groups(laws) -> list[tuple[np.ndarray, "CreepLaw"]]:
+    """Many scalar creep laws as a few laws with array-valued fields: one per friction law (the string and tuple
+    fields), its numeric fields the (n,) arrays of its members.
+
+    Parameters
+    ----------
+    laws : sequence of CreepLaw
+        Scalar laws (one per operating point).
+
+    Returns
+    -------
+    list of (numpy.ndarray, CreepLaw)
+        (indices into ``laws``, the group's law with (n,) fields), groups in the order of first appearance.
+    """
+    groups: dict = {}
+    for r, law in enumerate(laws):
+        groups.setdefault((law.friction, tuple(law.kraft_weights), tuple(law.kraft_velocities)), []).append(r)
+    out = []
+    for (friction, kw, kv), rows in groups.items():
+        members = [laws[r] for r in rows]
+        fields = {k: np.array([float(getattr(m, k)) for m in members]) for k in _NUMERIC}
+        out.append((np.asarray(rows, np.intp),
+                    CreepLaw(friction=friction, kraft_weights=kw, kraft_velocities=kv, **fields)))
+    return out
+
+
+def optimum_creepages(laws) -> np.ndarray:
+    """The creepage of the adhesion maximum (Sec. 3.1, Fig. 2) of many scalar laws at once (:meth:`CreepLaw.optima`
+    per friction law).
+
+    Parameters
+    ----------
+    laws : sequence of CreepLaw
+        Scalar laws.
+
+    Returns
+    -------
+    numpy.ndarray
+        Creepage [1] of each law's maximum (n,); NaN where the adhesion curve has no maximum in (0, 1).
+    """
+    out = np.full(len(laws), np.nan)
+    for rows, law in law_groups(laws):
+        out[rows] = law.optima()[0]
+    return out
 
 
 def direction_coefficient(phi, c11, c22):

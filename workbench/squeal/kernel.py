@@ -55,7 +55,7 @@ import numpy as np
 
 from ..labels import STABLE, wave_label
 from ..physics.assembly import RailTable, total_mobility_rows
-from ..physics.creep import CreepLaw
+from ..physics.creep import _NUMERIC, law_groups
 from ..physics.panel_rows import Panels, build_panels
 from ..physics.wheel import WAVES as WHEEL_WAVES
 from ..physics.wheel import WheelRows, wheel_contributions_rows
@@ -125,12 +125,9 @@ class KernelOptions:
 
 
 # ----------------------------------------------------------------------------------------------- creep factors
-_NUMERIC = ("mu0", "k_a", "k_s", "shear_modulus", "a", "b", "wheel_load", "c11", "speed", "A", "B")
-
-
 def creep_factor_rows(laws, creepage) -> tuple[np.ndarray, np.ndarray]:
     """The creep factors (g, mu) of Eq. 11 of many creep laws at once (``loopgain.creep_factors`` per row), laws
-    with the same friction law evaluated together with array-valued fields.
+    with the same friction law evaluated together with array-valued fields (:func:`workbench.physics.creep.law_groups`).
 
     Parameters
     ----------
@@ -147,13 +144,8 @@ def creep_factor_rows(laws, creepage) -> tuple[np.ndarray, np.ndarray]:
     lam = np.atleast_1d(np.asarray(creepage, float))
     g = np.empty((len(laws), lam.size))
     mu = np.empty_like(g)
-    groups: dict = {}
-    for r, law in enumerate(laws):
-        groups.setdefault((law.friction, tuple(law.kraft_weights), tuple(law.kraft_velocities)), []).append(r)
-    for (friction, kw, kv), rows in groups.items():
-        rows = np.asarray(rows)
-        fields = {k: np.array([float(getattr(laws[r], k)) for r in rows])[:, None] for k in _NUMERIC}
-        law = CreepLaw(friction=friction, kraft_weights=kw, kraft_velocities=kv, **fields)
+    for rows, group in law_groups(laws):
+        law = group.replace(**{k: np.asarray(getattr(group, k))[:, None] for k in _NUMERIC})
         g[rows] = np.broadcast_to(law.g(lam[None, :], law.wheel_load), (rows.size, lam.size))
         mu[rows] = np.broadcast_to(law.mu1(lam[None, :]) + np.asarray(law.wheel_load) / law.speed * 0.0,
                                    (rows.size, lam.size))
