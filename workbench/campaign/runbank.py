@@ -259,11 +259,12 @@ def bank_batch(diameter, wheel_load, speed, inputs: dict, modal_test=None):
     kh = _kh_law(qq, x["kh_exponent"]) * np.exp(x["kh_scatter"])
     base_c, base_law = ContactParams(), CreepLaw()
     a0, b0 = half_axes_from_load(qq, base_c.a, base_c.b, paper.get("contact.table1.wheel_load"))
-    contact = [base_c.replace(kh=float(k), a=float(a), b=float(b), wheel_load=float(w))
-               for k, a, b, w in zip(kh, a0, b0, qq)]
-    creep = [base_law.replace(wheel_load=float(w), speed=float(s), a=float(a), b=float(b), mu0=float(mu),
-                              k_s=float(ks))
-             for w, s, a, b, mu, ks in zip(qq, vv, a0, b0, x["mu0"], x["k_s"])]
+    # the rows' contacts and creep laws validated once as arrays, then split into the per-row objects
+    contact = base_c.replace(kh=np.asarray(kh, float), a=np.asarray(a0, float), b=np.asarray(b0, float),
+                             wheel_load=np.asarray(qq, float)).split()
+    creep = base_law.replace(wheel_load=np.asarray(qq, float), speed=np.asarray(vv, float), a=np.asarray(a0, float),
+                             b=np.asarray(b0, float), mu0=np.asarray(x["mu0"], float),
+                             k_s=np.asarray(x["k_s"], float)).split()
     return ChartBatch(labels=labels, n=sm.n, frequency=freq, damping_ratio=zeta, modal_mass=mass, psi=psi,
                       speed=vv, radius=dd / 2.0, contact=contact, creep=creep, track=TrackParams.from_toml(),
                       active=active)
@@ -450,11 +451,12 @@ def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed
             client.close()
     labels_rc = np.concatenate([r[0] for r in results])
     freq = np.concatenate([r[1] for r in results])
-    base = np.vectorize(base_mode, otypes=[object])(labels_rc).astype(str)
-    found = sorted(set(np.unique(base)) - {STABLE})
+    names, inverse = np.unique(labels_rc, return_inverse=True)      # the distinct labels, each mapped once
+    base = [base_mode(x) for x in names]
+    found = sorted(set(base) - {STABLE})
     modes = tuple(found) + (STABLE,)
     lookup = {m: k for k, m in enumerate(modes)}
-    code = np.vectorize(lookup.__getitem__, otypes=[np.int16])(base).reshape(d.size, int(n_samples), grid.size)
+    code = np.array([lookup[b] for b in base], np.int16)[inverse.ravel()].reshape(d.size, int(n_samples), grid.size)
     freq = freq.reshape(code.shape)
     elapsed = time.perf_counter() - t0
     if cache:
