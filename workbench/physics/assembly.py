@@ -172,6 +172,14 @@ class RailTable:
         c = np.stack([s11.c, s33.c], axis=-1)                 # (4, N - 1, 2) complex
         return f, np.ascontiguousarray(np.moveaxis(c, 1, 0)).view(float).reshape(f.size - 1, 4, 4)
 
+    @cached_property
+    def _pair_tables(self) -> dict:
+        c = self._splines[1]
+        return {"Y11": np.ascontiguousarray(c[:, :, 0:2]), "Y33": np.ascontiguousarray(c[:, :, 2:4])}
+
+    def _pair_table(self, name):
+        return self._pair_tables[name]
+
     def __call__(self, frequency, derivative: bool = False, pairs=("Y11", "Y33")) -> dict:
         """The rail's point mobilities at some frequencies.
 
@@ -196,8 +204,10 @@ class RailTable:
         i = np.clip(np.floor((f - x[0]) / self.step).astype(np.intp), 0, x.size - 2)
         s = (f - x[i])[:, None]
         names = [k for k in ("Y11", "Y33") if k in pairs]
-        cols = slice(0, 4) if len(names) == 2 else (slice(0, 2) if names == ["Y11"] else slice(2, 4))
-        ci = c[i, :, cols]                                  # (P, 4 powers, [Re Y11, Im Y11, Re Y33, Im Y33])
+        if len(names) == 2:
+            ci = c[i]                                       # (P, 4 powers, [Re Y11, Im Y11, Re Y33, Im Y33])
+        else:                                               # one pair: its own contiguous table (faster gather)
+            ci = self._pair_table(names[0])[i]
         v = ((ci[:, 0] * s + ci[:, 1]) * s + ci[:, 2]) * s + ci[:, 3]
         out = {k: (v[:, 2 * j] + 1j * v[:, 2 * j + 1]).reshape(shape) for j, k in enumerate(names)}
         if derivative:

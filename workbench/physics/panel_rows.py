@@ -164,6 +164,16 @@ class Panels:
             self._cache["near"] = np.stack(terms)                        # (6, Np, K)
         return self._cache["near"]
 
+    def _columns(self, name, coef, cols) -> np.ndarray:
+        """``coef[:, :, cols]`` as a contiguous array (cached per column set: gathers of rows of a strided view are
+        slow)."""
+        if cols.size == coef.shape[2]:
+            return coef
+        key = (name, tuple(int(c) for c in cols))
+        if key not in self._cache:
+            self._cache[key] = np.ascontiguousarray(coef[:, :, cols])
+        return self._cache[key]
+
     @property
     def size(self) -> int:
         """Number of panels."""
@@ -226,17 +236,45 @@ class Panels:
         return d
 
 
-def _far_values(wheels, row, lo, hi, far, degree, derivative=False):
-    """Chebyshev coefficients (Np, n + 1, 6) of the far sums (or of their derivatives) on the panels."""
+def _far_values(wheels, row, lo, hi, far, degree, derivative=False, chunk=64):
+    """Chebyshev coefficients (Np, n + 1, 6) of the far sums (or of their derivatives) on the panels: Eqs. 1 and 3
+    at the panels' Chebyshev points, the slot constants of each panel's row gathered once per panel (with the far
+    weights folded in) and broadcast over its points."""
     x, T = _chebyshev_points(degree)
     c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    f = (c[:, None] + h[:, None] * x[None, :]).ravel()
-    r = np.repeat(row, x.size)
-    s = _sums(2 * np.pi * f, r, wheels._terms, None, (far, np.repeat(np.arange(row.size), x.size)), _NAMES,
-              derivative)
-    keys = ["d" + k for k in _NAMES] if derivative else list(_NAMES)
-    v = np.stack([part(s[k]) for k in keys for part in (np.real, np.imag)], axis=-1)
-    v = v.reshape(row.size, x.size, 6)
+    t = wheels._terms
+    v = np.empty((row.size, x.size, 6))
+    for s in range(0, row.size, chunk):
+        sl = slice(s, s + chunk)
+        r = row[sl]
+        om = (2 * np.pi * (c[sl, None] + h[sl, None] * x[None, :]))[:, :, None]          # (n, J, 1)
+        w2, zw, sh = (t[k][r][:, None, :] for k in ("w2", "zw", "shift"))                # (n, 1, M)
+        inv = []
+        for sign in (1.0, -1.0):
+            u = om + sign * sh
+            a = w2 - u * u
+            b = zw * u
+            q = 1.0 / (a * a + b * b)
+            inv.append((a * q, -b * q, u))
+        (pr, pi, pu), (mr, mi, mu) = inv
+        if derivative:
+            dp = _inverse_d_derivative(pr, pi, pu, zw)
+            dm = _inverse_d_derivative(mr, mi, mu, zw)
+        om = om[:, :, 0]
+        for j, k in enumerate(_NAMES):
+            w = t["w" + k[1:]][r] * far[sl]                                                # (n, M)
+            sign = -1.0 if k == "Y31" else 1.0     # Eq. 3: w (1/d+ - 1/d-); Eq. 1: i w (1/d+ + 1/d-)
+            re = np.einsum("njm,nm->nj", pr + sign * mr, w)
+            im = np.einsum("njm,nm->nj", pi + sign * mi, w)
+            if derivative:
+                dre = np.einsum("njm,nm->nj", dp[0] + sign * dm[0], w)
+                dim = np.einsum("njm,nm->nj", dp[1] + sign * dm[1], w)
+                val = 2 * np.pi * ((re + 1j * im) + om * (dre + 1j * dim))
+            else:
+                val = om * (re + 1j * im)
+            if k != "Y31":
+                val = 1j * val
+            v[sl, :, 2 * j], v[sl, :, 2 * j + 1] = val.real, val.imag
     coef = np.einsum("kj,pjs->pks", T, v)
     coef[:, 0] *= 0.5
     return x, coef
@@ -329,18 +367,18 @@ def wheel_mobility_panels(panels: Panels, frequency, row, pid, *, pairs=_NAMES, 
     names = [k for k in _NAMES if k in pairs]
     which = ["w2", "zw", "shift"] + ["w" + k[1:] for k in names]         # only the weights of the pairs asked for
     order = ("w2", "zw", "shift", "w11", "w31", "w33")
-    g = panels._near_terms[[order.index(k) for k in which]][:, pid]
-    near = dict(zip(which, g))
+    terms = panels._near_terms
+    near = {k: terms[order.index(k)][pid] for k in which}
     out = _sums(2 * np.pi * f, r, near, "given", None, names, derivative)
     lo, hi = panels.lo[pid], panels.hi[pid]
     t = (f - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
     cols = np.concatenate([[2 * _NAMES.index(k), 2 * _NAMES.index(k) + 1] for k in names])
-    sub = slice(cols[0], cols[-1] + 1) if np.array_equal(cols, np.arange(cols[0], cols[-1] + 1)) else cols
-    far = _chebyshev(panels.coef[:, :, sub], pid, t)
+    far = _chebyshev(panels._columns("coef", panels.coef, cols), pid, t)
     for i, k in enumerate(names):
         out[k] = out[k] + (far[:, 2 * i] + 1j * far[:, 2 * i + 1])
     if derivative:
-        dfar = _chebyshev(panels.derivative_coef(pid)[:, :, sub], pid, t)
+        dcoef = panels.derivative_coef(pid)
+        dfar = _chebyshev(dcoef if cols.size == 6 else np.ascontiguousarray(dcoef[:, :, cols]), pid, t)
         for i, k in enumerate(names):
             out["d" + k] = out["d" + k] + (dfar[:, 2 * i] + 1j * dfar[:, 2 * i + 1])
     return out

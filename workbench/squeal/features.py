@@ -71,8 +71,8 @@ from .loopgain import LoopGainOperator
 from .system import MobilityOperator
 
 __all__ = ["OFFSETS", "PAIRS", "WAVES", "wave_resonances", "mobility_at", "operator_at", "FeatureGrid",
-           "uniform_offsets", "feature_grid", "y33_minima", "golden_minimise", "refine_brackets", "hidden_pairs",
-           "loop_gain_gradient", "attribute", "attribution_choice"]
+           "uniform_offsets", "feature_grid", "y33_minima", "golden_minimise", "golden_brent_minimise",
+           "refine_brackets", "hidden_pairs", "loop_gain_gradient", "attribute", "attribution_choice"]
 
 # Offsets of the local grid around a feature, in half-power bandwidths 2 zeta f (both signs are used).
 OFFSETS = np.array([0, .05, .1, .2, .35, .5, .75, 1, 1.5, 2, 3, 5, 8, 12, 20, 35, 60], dtype=float)
@@ -187,6 +187,84 @@ def golden_minimise(fun, lo, hi, tol: float):
         c, d, fc, fd = (np.where(left, new, d), np.where(left, c, new), np.where(left, fn, fd),
                         np.where(left, fc, fn))
     return np.where(fc < fd, c, d), np.minimum(fc, fd)
+
+
+def golden_brent_minimise(fun, lo, hi, tol: float, golden_steps: int = 6, max_iter: int = 200):
+    """Minima of a vectorised ``fun`` in the intervals [lo, hi], all at once: ``golden_steps`` steps of the
+    golden-section search of :func:`golden_minimise` (which choose the same basin as it does where the function
+    has several minima), then Brent's method (R. P. Brent, *Algorithms for Minimization without Derivatives*,
+    1973, ch. 5: parabolic interpolation through the three best points, golden-section steps where a parabola is
+    not acceptable; the bounded form of ``scipy.optimize.fminbound``) on the narrowed interval of each, every
+    interval stopping on its own when it is narrower than about ``tol`` (Brent's test
+    ``|x - m| <= 2 t - (b - a)/2`` with ``t = sqrt(eps) |x| + tol/3``).  Where the minimum is smooth this needs
+    far fewer evaluations than golden sections to ``tol`` (about 15 instead of 24 on the |Y33| cells of the
+    kernel); ``fun(x, k)`` takes the points ``x`` of the intervals ``k``.  Returns (x, fun(x))."""
+    a, b = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    n = a.size
+    if n == 0:
+        return a, a.copy()
+    every = np.arange(n)
+    c = b - _GOLDEN * (b - a)
+    d = a + _GOLDEN * (b - a)
+    fcd = fun(np.concatenate([c, d]), np.concatenate([every, every]))
+    fc, fd = fcd[:n], fcd[n:]
+    for _ in range(int(golden_steps)):
+        left = fc < fd
+        b = np.where(left, d, b)
+        a = np.where(left, a, c)
+        new = np.where(left, b - _GOLDEN * (b - a), a + _GOLDEN * (b - a))
+        fn = fun(new, every)
+        c, d, fc, fd = (np.where(left, new, d), np.where(left, c, new), np.where(left, fn, fd),
+                        np.where(left, fc, fn))
+    left = fc < fd
+    b, a = np.where(left, d, b), np.where(left, a, c)
+    gm = 1.0 - _GOLDEN                                   # (3 - sqrt 5) / 2
+    sqrt_eps = np.sqrt(np.finfo(float).eps)
+    x = a + gm * (b - a)                                 # best point so far, the second and third best (w, v)
+    fx = np.asarray(fun(x, every), float)
+    w, v, fw, fv = x.copy(), x.copy(), fx.copy(), fx.copy()
+    step, prev = np.zeros(n), np.zeros(n)                # the last step and the one before it
+    act = every
+    for _ in range(int(max_iter)):
+        m = 0.5 * (a[act] + b[act])
+        t1 = sqrt_eps * np.abs(x[act]) + tol / 3.0
+        t2 = 2.0 * t1
+        go = np.abs(x[act] - m) > t2 - 0.5 * (b[act] - a[act])
+        act, m, t1, t2 = act[go], m[go], t1[go], t2[go]
+        if act.size == 0:
+            break
+        A, B, X, FX, W, V, FW, FV = a[act], b[act], x[act], fx[act], w[act], v[act], fw[act], fv[act]
+        E, D = prev[act], step[act]
+        para = np.abs(E) > t1
+        r = (X - W) * (FX - FV)
+        q = (X - V) * (FX - FW)
+        p = (X - V) * q - (X - W) * r
+        q = 2.0 * (q - r)
+        p = np.where(q > 0, -p, p)
+        q = np.abs(q)
+        ok = para & (np.abs(p) < np.abs(0.5 * q * E)) & (p > q * (A - X)) & (p < q * (B - X))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d_par = np.where(ok, p / np.where(ok, q, 1.0), 0.0)
+        to_end = ok & ((X + d_par - A < t2) | (B - X - d_par < t2))
+        d_par = np.where(to_end, t1 * (np.sign(m - X) + (m == X)), d_par)
+        e_gold = np.where(X >= m, A - X, B - X)
+        E = np.where(ok, D, e_gold)                      # a parabolic step remembers the step before it
+        D = np.where(ok, d_par, gm * e_gold)
+        u = X + (np.sign(D) + (D == 0)) * np.maximum(np.abs(D), t1)
+        fu = np.asarray(fun(u, act), float)
+        better = fu <= FX
+        a[act] = np.where(better, np.where(u >= X, X, A), np.where(u < X, u, A))
+        b[act] = np.where(better, np.where(u >= X, B, X), np.where(u < X, B, u))
+        to_w = ~better & ((fu <= FW) | (W == X))
+        to_v = ~better & ~to_w & ((fu <= FV) | (V == X) | (V == W))
+        v[act] = np.where(better | to_w, W, np.where(to_v, u, V))
+        fv[act] = np.where(better | to_w, FW, np.where(to_v, fu, FV))
+        w[act] = np.where(better, X, np.where(to_w, u, W))
+        fw[act] = np.where(better, FX, np.where(to_w, fu, FW))
+        x[act] = np.where(better, u, X)
+        fx[act] = np.where(better, fu, FX)
+        prev[act], step[act] = E, D
+    return x, fx
 
 
 def refine_brackets(fun, lo, hi, flo=None, fhi=None, tol: float = 1e-4, max_iter: int = 60):

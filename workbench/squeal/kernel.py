@@ -61,7 +61,7 @@ from ..physics.wheel import WAVES as WHEEL_WAVES
 from ..physics.wheel import WheelRows, wheel_contributions_rows
 from ..physics.wheel import _rows_inverse_d as _inverse_d_rows
 from . import ratio
-from .features import OFFSETS, attribution_choice, golden_minimise
+from .features import OFFSETS, attribution_choice, golden_brent_minimise
 
 __all__ = ["KernelOptions", "fast_charts", "creep_factor_rows"]
 
@@ -266,8 +266,8 @@ def _minima(block: _Block, crow, lo, hi, tol):
     idx = np.flatnonzero(keep)
     if idx.size == 0:
         return np.array([], int), np.array([]), np.array([], int)
-    x, _ = golden_minimise(lambda f, k: np.abs(block.mobility(f, crow[idx[k]], pairs=("Y33",))["Y33"]),
-                           lo[idx], hi[idx], tol)
+    x, _ = golden_brent_minimise(lambda f, k: np.abs(block.mobility(f, crow[idx[k]], pairs=("Y33",))["Y33"]),
+                                 lo[idx], hi[idx], tol)
     inner = (x - lo[idx] > 2 * tol) & (hi[idx] - x > 2 * tol)
     return crow[idx[inner]], x[inner], idx[inner]
 
@@ -500,7 +500,7 @@ def _block_charts(block: _Block, labels, n, band, f_max, opt: KernelOptions) -> 
     A, B = block.ab(f, prow)
     br = ratio.grid_brackets(A, B, block.g, block.mu, screen=opt.screen, segment=seg, group=win[0])
     hp = ratio.hidden_pairs(f, A, B, block.g, block.mu, lambda x, j: block.ab(x, prow[j]), opt.screen,
-                            segment=seg, group=win[0])
+                            segment=seg, group=win[0], minimise=golden_brent_minimise)
     i = br["i"]
     c = np.concatenate([br["c"], hp["c"]])
     row = np.concatenate([br["group"], hp["group"]])

@@ -239,7 +239,7 @@ def grid_brackets(A, B, g, mu, screen: float = 1.0, segment=None, group=None) ->
 
 
 def hidden_pairs(f, A, B, g, mu, operator, screen: float, tol: float = 1e-5, rel: float = 0.25, segment=None,
-                 group=None) -> dict:
+                 group=None, minimise=golden_minimise) -> dict:
     """Brackets of crossing PAIRS hidden between grid points: excursions of the angle curve beyond its grid
     extrema (module doc), one golden-section search per extremum for all creepages.
 
@@ -263,6 +263,10 @@ def hidden_pairs(f, A, B, g, mu, operator, screen: float, tol: float = 1e-5, rel
         Segment id of each point (as :func:`grid_brackets`).
     group : array_like of int, optional
         The row of ``g``, ``mu`` of each segment.
+    minimise : callable
+        The vectorised search of the extrema, ``minimise(fun, lo, hi, tol) -> (x, fun(x))``
+        (:func:`~workbench.squeal.features.golden_minimise`, or the batched kernel's
+        :func:`~workbench.squeal.features.golden_brent_minimise`).
 
     Returns
     -------
@@ -292,7 +296,7 @@ def hidden_pairs(f, A, B, g, mu, operator, screen: float, tol: float = 1e-5, rel
     def excess(x, k):
         a, b = operator(x, j[k])
         return -sign[k] * _wrap(loop_angle(a, b) - beta[j[k]])
-    x, e = golden_minimise(excess, f[j - 1], f[j + 1], tol)
+    x, e = minimise(excess, f[j - 1], f[j + 1], tol)
     over = -e > 0                                      # the curve goes beyond its grid value
     if not over.any():
         return out
