@@ -411,7 +411,7 @@ def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed
     """
     import dask
 
-    from .runner import _client_for, _compute
+    from .runner import _client_for, _compute, _data
     if int(n_samples) < 16:
         raise ModelError("n_samples", f"need at least 16 input samples per event, got {n_samples!r}")
     f_max = float(paper.get("operating.frequency_max")) if f_max is None else float(f_max)
@@ -443,7 +443,8 @@ def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed
     rows = batch.rows
     chunks = [np.arange(s, min(rows, s + int(chunk_rows))) for s in range(0, rows, int(chunk_rows))]
     client = _client_for(scheduler)
-    tasks = [dask.delayed(_run_rows, pure=False)(batch.subset(c), grid, f_max, tuple(squeal_band)) for c in chunks]
+    tasks = [dask.delayed(_run_rows, pure=False)(_data(batch.subset(c)), grid, f_max, tuple(squeal_band))
+             for c in chunks]
     try:
         results, _ = _compute(tasks, chunks, client, scheduler, None)
     finally:

@@ -480,6 +480,15 @@ def event_batch(diameter, wheel_load, speed, *, modal_model: str = "sweep", slop
                       radius=d / 2.0, contact=contact, creep=creep, track=base.track)
 
 
+def _data(obj):
+    """``obj`` as a leaf of a dask graph under a unique key, not traversed (a ChartBatch holds one contact and one
+    creep law object per row: dask would walk every field of every one when building the task)."""
+    import uuid
+
+    import dask
+    return dask.delayed(obj, name=f"{type(obj).__name__}-{uuid.uuid4().hex}", traverse=False)
+
+
 def _run_batch(batch, grid, weights, opt):
     from threadpoolctl import threadpool_limits
 
@@ -727,7 +736,7 @@ def run_events(events: xr.Dataset, wheel_type: str | None = "A", *, modal_model:
                          serial=client is None and scheduler in ("sync", "synchronous", "single-threaded"))
         batch = event_batch(d, q, v, modal_model=modal_model, slopes=slopes, fe_slopes=fe_slopes,
                             load_method=load_method, scale_creep_axes=scale_creep_axes, diameter_step=diameter_step)
-        tasks = [dask.delayed(_run_batch, pure=False)(batch.subset(idx), grid, weights, opt) for idx in chunks]
+        tasks = [dask.delayed(_run_batch, pure=False)(_data(batch.subset(idx)), grid, weights, opt) for idx in chunks]
     else:
         chunks = _chunks(d, client, chunk_size)
         tasks = [dask.delayed(_run_chunk, pure=False)([(d[i], q[i], v[i]) for i in idx], grid, weights, opt)

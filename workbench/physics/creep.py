@@ -382,20 +382,19 @@ class CreepLaw:
         shape = np.broadcast_shapes(*(np.shape(getattr(self, f.name)) for f in dataclasses.fields(self)
                                       if f.name not in ("friction", "kraft_weights", "kraft_velocities")))
 
-        def f(lam):
-            return np.broadcast_to(self._pos(lam)[1], shape).ravel()
         n = int(np.prod(shape, dtype=np.int64))
-        x = 1e-7
-        f_lo = np.sign(f(np.full(shape, x)))
+        ladder = [1e-7]                               # the ladder of ``_bracket``: x -> min(1.25 x, 0.999)
+        while ladder[-1] < 0.999:
+            ladder.append(min(ladder[-1] * 1.25, 0.999))
+        ladder = np.array(ladder)
+        flat = self._take(np.arange(n), shape)
+        with np.errstate(all="ignore"):
+            sg = np.sign(flat._pos(np.broadcast_to(ladder[None, :], (n, ladder.size)).T)[1]).T   # (n, L)
+        change = sg[:, 1:] != sg[:, :1]               # against the sign at the ladder's start
+        k = np.argmax(change, axis=1)
+        ok = change.any(axis=1)
         lo, hi = np.full(n, np.nan), np.full(n, np.nan)
-        open_ = np.ones(n, bool)
-        while x < 0.999 and open_.any():              # the ladder of ``_bracket``, for every point
-            nxt = min(x * 1.25, 0.999)
-            new = open_ & (np.sign(f(np.full(shape, nxt))) != f_lo)
-            lo[new], hi[new] = x, nxt
-            open_ &= ~new
-            x = nxt
-        ok = np.isfinite(lo)
+        lo[ok], hi[ok] = ladder[k[ok]], ladder[k[ok] + 1]
         if ok.any():
             sub = self._take(np.flatnonzero(ok), shape)
             a, b = lo[ok], hi[ok]

@@ -152,17 +152,18 @@ class Panels:
     _far: np.ndarray = field(repr=False, default=None)
     _cache: dict = field(repr=False, default_factory=dict)
 
-    @property
-    def _near_terms(self) -> np.ndarray:
-        """The slot constants of Eqs. 1-4 of every panel's near modes (w^2, 2 zeta w, n Omega, w11, w31, w33),
-        (6, Np, K) (padding: weight 0)."""
-        if "near" not in self._cache:
+    def _near_terms(self, which) -> np.ndarray:
+        """The slot constants of Eqs. 1-4 of every panel's near modes, those named in ``which`` of (w2, zw, shift,
+        w11, w31, w33) = (w^2, 2 zeta w, n Omega, the weights), as one (Np, len(which), K) array (padding: weight
+        0), cached per set: a point's constants are one contiguous row to gather."""
+        key = ("near",) + tuple(which)
+        if key not in self._cache:
             t = self.wheels._terms
             r = self.row[:, None]
-            terms = [t[k][r, self.near] for k in ("w2", "zw", "shift")]
-            terms += [t[k][r, self.near] * self.near_ok for k in ("w11", "w31", "w33")]
-            self._cache["near"] = np.stack(terms)                        # (6, Np, K)
-        return self._cache["near"]
+            terms = [t[k][r, self.near] * (self.near_ok if k in ("w11", "w31", "w33") else 1.0)
+                     for k in which]
+            self._cache[key] = np.ascontiguousarray(np.stack(terms, axis=1))     # (Np, len(which), K)
+        return self._cache[key]
 
     def _columns(self, name, coef, cols) -> np.ndarray:
         """``coef[:, :, cols]`` as a contiguous array (cached per column set: gathers of rows of a strided view are
@@ -260,21 +261,22 @@ def _far_values(wheels, row, lo, hi, far, degree, derivative=False, chunk=64):
         if derivative:
             dp = _inverse_d_derivative(pr, pi, pu, zw)
             dm = _inverse_d_derivative(mr, mi, mu, zw)
-        om = om[:, :, 0]
-        for j, k in enumerate(_NAMES):
-            w = t["w" + k[1:]][r] * far[sl]                                                # (n, M)
-            sign = -1.0 if k == "Y31" else 1.0     # Eq. 3: w (1/d+ - 1/d-); Eq. 1: i w (1/d+ + 1/d-)
-            re = np.einsum("njm,nm->nj", pr + sign * mr, w)
-            im = np.einsum("njm,nm->nj", pi + sign * mi, w)
-            if derivative:
-                dre = np.einsum("njm,nm->nj", dp[0] + sign * dm[0], w)
-                dim = np.einsum("njm,nm->nj", dp[1] + sign * dm[1], w)
-                val = 2 * np.pi * ((re + 1j * im) + om * (dre + 1j * dim))
-            else:
-                val = om * (re + 1j * im)
-            if k != "Y31":
-                val = 1j * val
-            v[sl, :, 2 * j], v[sl, :, 2 * j + 1] = val.real, val.imag
+        # the far weights (n, M, 3) of Y11, Y31, Y33; Eq. 1 (Y11, Y33): i w (1/d+ + 1/d-),
+        # Eq. 3 (Y31): w (1/d+ - 1/d-)
+        w = np.stack([t[k][r] * far[sl] for k in ("w11", "w31", "w33")], axis=-1)
+        ws, wd = np.ascontiguousarray(w[:, :, 0::2]), np.ascontiguousarray(w[:, :, 1:2])
+
+        def contract(xp, xm):            # (re, im) of the sums over the modes, (n, J, 3) in the order of _NAMES
+            s_, d_ = np.matmul(xp + xm, ws), np.matmul(xp - xm, wd)
+            return np.concatenate([s_[..., :1], d_, s_[..., 1:]], axis=-1)
+        re, im = contract(pr, mr), contract(pi, mi)
+        if derivative:
+            dre, dim = contract(dp[0], dm[0]), contract(dp[1], dm[1])
+            val = 2 * np.pi * ((re + 1j * im) + om * (dre + 1j * dim))
+        else:
+            val = om * (re + 1j * im)
+        val[..., 0::2] *= 1j
+        v[sl, :, 0::2], v[sl, :, 1::2] = val.real, val.imag
     coef = np.einsum("kj,pjs->pks", T, v)
     coef[:, 0] *= 0.5
     return x, coef
@@ -366,9 +368,8 @@ def wheel_mobility_panels(panels: Panels, frequency, row, pid, *, pairs=_NAMES, 
     pid = np.asarray(pid, np.intp).ravel()
     names = [k for k in _NAMES if k in pairs]
     which = ["w2", "zw", "shift"] + ["w" + k[1:] for k in names]         # only the weights of the pairs asked for
-    order = ("w2", "zw", "shift", "w11", "w31", "w33")
-    terms = panels._near_terms
-    near = {k: terms[order.index(k)][pid] for k in which}
+    g = panels._near_terms(tuple(which))[pid]                          # (P, len(which), K)
+    near = {k: g[:, i] for i, k in enumerate(which)}
     out = _sums(2 * np.pi * f, r, near, "given", None, names, derivative)
     lo, hi = panels.lo[pid], panels.hi[pid]
     t = (f - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
