@@ -191,3 +191,20 @@ def test_fast_equals_reference_with_dense_modes():
     stats = _compare(dense_edge_rows(4, seed=22), PRIOR[::2])
     print(f"\nfast vs reference, dense modes: {stats}")
     assert stats["tie"] + stats["missed"] <= 0.002 * stats["points"]
+
+
+def test_circle_of_the_live_screen_is_the_circle_through_its_points():
+    """The screen's largest Re H on the circle through three points of H = A g + B mu: points placed on known
+    circles (centre c, radius rho) give Re c + rho; collinear points give inf (no bound)."""
+    from workbench.squeal.kernel import _circle_max_rows
+    rng = np.random.default_rng(4)
+    n = 50
+    g, mu = rng.uniform(1e3, 1e4, (n, 1)), rng.uniform(0.1, 0.4, (n, 1))
+    c = rng.normal(size=n) + 1j * rng.normal(size=n)
+    rho = rng.uniform(0.1, 2.0, n)
+    H = c[:, None] + rho[:, None] * np.exp(1j * rng.uniform(0, 2 * np.pi, (n, 3)))
+    B = rng.normal(size=(n, 3)) + 1j * rng.normal(size=(n, 3))        # any B; A then gives these H
+    A = (H - B * mu) / g
+    np.testing.assert_allclose(_circle_max_rows(A, B, g, mu)[:, 0], c.real + rho, rtol=1e-9)
+    line = _circle_max_rows(np.array([[1 + 1j, 2 + 2j, 3 + 3j]]), np.zeros((1, 3)), np.ones((1, 1)), np.ones((1, 1)))
+    assert np.isinf(line).all()

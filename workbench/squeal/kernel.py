@@ -204,13 +204,25 @@ def _waves(wheels: WheelRows, f_min, f_max):
     return row[order], mode[order], wave[order], f[order], bw[row, mode][order]
 
 
-def _circle_max(z1, z2, z3):
-    """Largest real part on the circle through three complex points (inf if they are collinear)."""
-    w = (z3 - z1) / (z2 - z1)
+def _circle_max_rows(A, B, g, mu):
+    """The largest real part on the circle through ``H_k = A_k g + B_k mu`` (k = 1, 2, 3) and at those points, for
+    every (point, creepage), in real arithmetic: A, B (n, 3) complex at the three frequencies, g, mu (n, C).  With
+    ``p = H2 - H1``, ``q = H3 - H1`` the centre is ``H1 + c``, ``c = (|p|^2 q - |q|^2 p) / (2 i Im(conj(p) q))``
+    (the circumcentre), so the largest real part is ``Re H1 + Re c + |c|`` (inf where the points are collinear)."""
+    def lin(a, b):
+        return a[:, None] * g + b[:, None] * mu
+    re1, re2, re3 = (lin(A[:, k].real, B[:, k].real) for k in range(3))
+    dA2, dB2, dA3, dB3 = A[:, 1] - A[:, 0], B[:, 1] - B[:, 0], A[:, 2] - A[:, 0], B[:, 2] - B[:, 0]
+    px, py = lin(dA2.real, dB2.real), lin(dA2.imag, dB2.imag)
+    qx, qy = lin(dA3.real, dB3.real), lin(dA3.imag, dB3.imag)
+    p2, q2 = px * px + py * py, qx * qx + qy * qy
     with np.errstate(divide="ignore", invalid="ignore"):
-        c = (z2 - z1) * (w - np.abs(w) ** 2) / (2j * w.imag) + z1
-        out = c.real + np.abs(z1 - c)
-    return np.where(np.isfinite(out), out, np.inf)
+        d = 2.0 * (px * qy - py * qx)
+        cx = (p2 * qy - q2 * py) / d
+        cy = (q2 * px - p2 * qx) / d
+        out = re1 + cx + np.hypot(cx, cy)
+    out = np.where(np.isfinite(out), out, np.inf)
+    return np.maximum(np.maximum(out, re1), np.maximum(re2, re3))
 
 
 def _live(block: _Block, wrow, wmode, wf, wbw, cells, minima, opt: KernelOptions):
@@ -229,9 +241,7 @@ def _live(block: _Block, wrow, wmode, wf, wbw, cells, minima, opt: KernelOptions
 
     def circle_max(A, B, row):
         A, B = A.reshape(-1, 3), B.reshape(-1, 3)
-        H = A[:, None, :] * block.g[row][:, cs, None] + B[:, None, :] * block.mu[row][:, cs, None]
-        best = np.maximum(_circle_max(H[..., 0], H[..., 1], H[..., 2]), H.real.max(axis=-1))
-        return best.max(axis=1)
+        return _circle_max_rows(A, B, block.g[row][:, cs], block.mu[row][:, cs]).max(axis=1)
     s_wave = circle_max(A[:pts.size], B[:pts.size], wrow)
     s_cell = np.full(crow.size, -np.inf)
     s_cell[mcell] = circle_max(A[pts.size:], B[pts.size:], mrow)
