@@ -103,12 +103,14 @@ def main(argv=None) -> None:
     from threadpoolctl import threadpool_limits
     threadpool_limits(limits=1)
     from workbench.campaign import runner
+    from workbench.physics.rail import TrackParams
     from workbench.squeal.batch import batch_charts
+    from workbench.squeal.kernel import _rail_table
     from workbench.wheel_model import sweep_modes
-
     print(f"machine: {load()}")
     t, _ = timed(lambda: (sweep_modes(), runner.wheel_modes_for(0.9)))
-    print(f"one-time set-up (FE sweep, 916 mm model; per process): {t:.1f} s")
+    t_rail, _ = timed(lambda: _rail_table(TrackParams.from_toml(), runner.F_MAX + 100.0)._splines)
+    print(f"one-time set-up (per process): FE sweep and 916 mm model {t:.1f} s; the kernel's rail table {t_rail:.2f} s")
     ev = shipped_events()
     sub = ev.isel(event=np.linspace(0, ev.sizes["event"] - 1, args.events).astype(int))
     prior = runner.creepage_prior()
@@ -121,6 +123,9 @@ def main(argv=None) -> None:
     c_ref = time.process_time() - c0
     t_fast, fast = timed(lambda: runner.run_events(sub, prior=prior, scheduler="sync", progress=False))
     c_fast = time.process_time() - c0 - c_ref
+    c1 = time.process_time()
+    t_again, _ = timed(lambda: runner.run_events(sub, prior=prior, scheduler="sync", progress=False))
+    c_again = time.process_time() - c1
     same = np.array_equal(ref["dominant_squeal_mode"].values, fast["dominant_squeal_mode"].values)
     n = sub.sizes["event"]
     print(f"\n1. run_events, {n} events x 41 creepages, one process ({load()}):\n"
@@ -128,7 +133,10 @@ def main(argv=None) -> None:
           f"   batched kernel (method='fast')     : {1e3 * t_fast / n:7.1f} ms/event   ratio {t_ref / t_fast:5.1f}x "
           f"(target >= 20x); same dominant modes: {same}\n"
           f"   CPU time: per-event path {1e3 * c_ref / n:.1f} ms/event, kernel {1e3 * c_fast / n:.1f} ms/event, ratio "
-          f"{c_ref / c_fast:.1f}x")
+          f"{c_ref / c_fast:.1f}x\n"
+          f"   with the rail table's set-up counted in the kernel's run: ratio {t_ref / (t_fast + t_rail):.1f}x; "
+          f"kernel run again: {1e3 * t_again / n:.1f} ms/event (CPU {1e3 * c_again / n:.1f}), ratio "
+          f"{t_ref / t_again:.1f}x (CPU {c_ref / c_again:.1f}x)")
 
     # 2. per-event reference charts against the kernel, the same rows, 41 and 401 creepages
     d = np.asarray(ev["diameter"].values, float)

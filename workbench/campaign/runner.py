@@ -493,12 +493,13 @@ def _run_batch(batch, grid, weights, opt):
     from threadpoolctl import threadpool_limits
 
     from ..physics.creep import optimum_creepages
-    from ..squeal.batch import batch_charts
-    with threadpool_limits(limits=1):
-        charts = batch_charts(batch, grid, method="fast", f_max=opt.f_max, squeal_band=opt.squeal_band)
+    from ..squeal.kernel import fast_charts
+    with threadpool_limits(limits=1):          # batch_charts(method="fast") without its xarray wrapping
+        charts = fast_charts(batch, np.asarray(grid, float), tuple(float(x) for x in opt.squeal_band),
+                             float(opt.f_max))
     # the chart's arrays once for all rows: the distinct labels' base modes, the prior weight of each (row,
     # label) summed in creepage order (as the per-event path sums them)
-    raw = np.asarray(charts["dominant_squeal_mode"].values).astype(str)
+    raw = np.asarray(charts["dominant_squeal_mode"]).astype(str)
     names, code = np.unique(raw, return_inverse=True)
     code = code.reshape(raw.shape)
     base = [base_mode(x) for x in names]
@@ -511,8 +512,8 @@ def _run_batch(batch, grid, weights, opt):
     np.add.at(weight, (rows, code.ravel()), np.tile(np.asarray(weights, float), R))
     np.add.at(count, (rows, code.ravel()), 1)
     labels = np.asarray(modes, dtype=object)[code] if modes else np.empty((R, C), object)
-    freq = np.asarray(charts["dominant_squeal_frequency"].values, float)
-    gain = np.asarray(charts["max_squeal_loop_gain"].values, float)
+    freq = np.asarray(charts["dominant_squeal_frequency"], float)
+    gain = np.asarray(charts["max_squeal_loop_gain"], float)
     optimum = optimum_creepages(batch.creep)
     out = []
     for r in range(R):
@@ -716,6 +717,9 @@ def run_events(events: xr.Dataset, wheel_type: str | None = "A", *, modal_model:
     if method not in _METHODS:
         raise ModelError("method", f"one of {_METHODS}, got {method!r}")
     method = "refined" if method == "reference" else method
+    band = tuple(float(x) for x in squeal_band)
+    if len(band) != 2 or not band[0] < band[1]:
+        raise ModelError("squeal_band", f"(low, high) with low < high [Hz], got {squeal_band!r}")
     grid, weights = _check_prior(prior)
     events = select_events(events, wheel_type, required=("diameter", "wheel_load"))
     _check_values(events, modal_model)
