@@ -369,9 +369,10 @@ class CreepLaw:
         once: the root of d mu1 / d lambda = 0 (Eqs. 7-9 differentiated, :meth:`gradient`).
 
         The same bracket as :meth:`optimum` (the first sign change of the gradient on the geometric ladder
-        ``1e-7 * 1.25^k``, capped at 0.999), then bisection of every bracket at once down to two adjacent floating
-        point numbers (or a bracket narrower than ``1e-15 + 4 eps lambda``, brentq's tolerance in
-        :meth:`optimum`): the answers agree with :meth:`optimum` to that tolerance.
+        ``1e-7 * 1.25^k``, capped at 0.999), then the Illinois method (regula falsi with the value of an end
+        retained twice halved; Dowell & Jarratt, BIT 11 (1971) 168-174) on every bracket at once until it is
+        narrower than ``1e-15 + 4 eps lambda`` (brentq's tolerance in :meth:`optimum`), its midpoint the answer:
+        the answers agree with :meth:`optimum` to that tolerance.
 
         Returns
         -------
@@ -398,16 +399,26 @@ class CreepLaw:
         if ok.any():
             sub = self._take(np.flatnonzero(ok), shape)
             a, b = lo[ok], hi[ok]
-            sa = np.sign(sub._pos(a)[1])
+            fa, fb = sub._pos(a)[1], sub._pos(b)[1]
+            kept = np.zeros(a.size, int)                 # -1: a retained last time, +1: b retained
             for _ in range(200):
                 m = 0.5 * (a + b)
                 wide = (b - a > 1e-15 + 4 * np.finfo(float).eps * np.abs(m)) & (m > a) & (m < b)
                 if not wide.any():
                     break
-                sm = np.sign(sub._pos(m)[1])
-                left = wide & (sm != sa)                  # the sign change is in [a, m]
-                b = np.where(left, m, b)
-                a = np.where(wide & ~left, m, a)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    x = b - fb * (b - a) / (fb - fa)          # regula falsi, Illinois-modified below
+                x = np.where(np.isfinite(x) & (x > a) & (x < b), x, m)
+                fx = sub._pos(x)[1]
+                left = wide & (np.sign(fx) != np.sign(fa))   # the sign change is in [a, x]
+                right = wide & ~left
+                zero = wide & (fx == 0)
+                b, fb = np.where(left, x, b), np.where(left, fx, fb)
+                a, fa = np.where(right, x, a), np.where(right, fx, fa)
+                fa = np.where(left & (kept == -1), 0.5 * fa, fa)      # an end retained twice: halve its value
+                fb = np.where(right & (kept == 1), 0.5 * fb, fb)
+                kept = np.where(left, -1, np.where(right, 1, kept))
+                a, b = np.where(zero, x, a), np.where(zero, x, b)
             lo[ok] = 0.5 * (a + b)
         lam = lo.reshape(shape)
         mu1 = np.full(n, np.nan)
