@@ -110,3 +110,27 @@ def test_points_outside_the_panels_are_exact():
     for name in a:
         np.testing.assert_allclose(a[name], b[name], rtol=1e-12)
         assert np.array_equal(a[name][[0, 4, 5]], b[name][[0, 4, 5]])
+
+
+def test_locate_on_equal_panels_finds_every_point_inside():
+    """Equal panels tiling every row the same way (the kernel's): the panel index by arithmetic is a panel that
+    holds the point (lo <= f <= hi, its row) for every point of the band, also within an ulp of a panel end, and -1
+    outside the band; it is the general search's panel wherever that search finds one."""
+    rng = np.random.default_rng(0)
+    R, M = 6, 8
+    wheels = WheelRows(np.arange(M) % 3, 2 * np.pi * rng.uniform(100, 5900, (R, M)), np.full((R, M), 0.01),
+                       np.ones((R, M)), rng.normal(size=(R, M, 3)), np.full(R, 30.0), np.ones((R, M), bool))
+    edges = np.linspace(0.1, 6000.0, 61)
+    pan = build_panels(wheels, np.repeat(np.arange(R), 60), np.tile(edges[:-1], R), np.tile(edges[1:], R))
+    e = np.tile(edges, R)
+    f = np.concatenate([rng.uniform(-5, 6005, 20000), e, np.nextafter(e, 0), np.nextafter(e, 1e9)])
+    r = np.concatenate([rng.integers(0, R, 20000), np.tile(np.repeat(np.arange(R), 61), 3)])
+    fast = pan.locate(f, r)
+    assert pan._tiling() is not None
+    inside = (f >= edges[0]) & (f <= edges[-1])
+    assert np.all(fast[~inside] == -1) and np.all(fast[inside] >= 0)
+    j = fast[inside]
+    assert np.all((pan.lo[j] <= f[inside]) & (f[inside] <= pan.hi[j]) & (pan.row[j] == r[inside]))
+    pan._cache["tiling"] = None                                     # the general search
+    general = pan.locate(f, r)
+    assert np.array_equal(general[general >= 0], fast[general >= 0])

@@ -199,12 +199,39 @@ class Panels:
         r = np.asarray(row, np.intp).ravel()
         if self.size == 0 or f.size == 0:
             return np.full(f.size, -1, np.intp)
+        tiling = self._tiling()
+        if tiling is not None:        # every row has the same panels: the index by arithmetic, no search
+            n_per, lo0, width = tiling
+            k = np.clip(np.floor((f - lo0) / width).astype(np.intp), 0, n_per - 1)
+            j = r * n_per + k
+            # the last panel of the row with lo <= f, as the search below finds it (rounding at the ends)
+            up = (k < n_per - 1) & (f >= self.lo[np.minimum(j + 1, self.size - 1)])
+            down = (k > 0) & (f < self.lo[j])
+            j = j + up - down
+            ok = (r >= 0) & (r < self.size // n_per) & (f <= self.hi[j]) & (f >= self.lo[j])
+            return np.where(ok, j, -1)
         big = 2.0 * float(max(np.max(np.abs(self.hi)), np.max(np.abs(f)))) + 10.0
         key = self.row * big + self.lo
         j = np.searchsorted(key, r * big + f, side="right") - 1
         jc = np.clip(j, 0, None)
         ok = (j >= 0) & (self.row[jc] == r) & (f <= self.hi[jc]) & (f >= self.lo[jc])
         return np.where(ok, jc, -1)
+
+    def _tiling(self):
+        """(panels per row, first lo, width) if every row 0..R-1 holds the same equal panels in order, else None."""
+        if "tiling" not in self._cache:
+            out = None
+            n_per = int(np.sum(self.row == self.row[0])) if self.size else 0
+            if n_per and self.size % n_per == 0:
+                rows = self.size // n_per
+                lo, hi = self.lo.reshape(rows, n_per), self.hi.reshape(rows, n_per)
+                width = hi[0] - lo[0]
+                if (np.array_equal(self.row, np.repeat(np.arange(rows), n_per)) and (lo == lo[0]).all()
+                        and (hi == hi[0]).all() and np.allclose(width, width[0], rtol=1e-12, atol=0)
+                        and np.array_equal(lo[0, 1:], hi[0, :-1])):
+                    out = (n_per, float(lo[0, 0]), float(width[0]))
+            self._cache["tiling"] = out
+        return self._cache["tiling"]
 
     def derivative_coef(self, pid) -> np.ndarray:
         """Chebyshev coefficients of the far part's frequency derivatives (dY11, dY31, dY33) [m/(N s Hz)], fitted on
