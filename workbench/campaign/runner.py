@@ -51,7 +51,7 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
@@ -259,6 +259,51 @@ def shifted_wheel_modes(diameter: float, slopes: Mapping[str, float] | None = No
     return ds.sortby("frequency")
 
 
+def check_wheel_modes(wheel_modes: xr.Dataset | None, modal_model: str) -> None:
+    """Refuse a modal model of one's own where it cannot be used.
+
+    A modal model of one's own (``workbench.load_wheel_modes``: a modal fit of measured receptances, a modal test
+    with masses and shapes, another FE) describes one wheel at the reference diameter (the modal test's,
+    ``assignment.REFERENCE_DIAMETER``); at an event's diameter it is moved along straight lines
+    (``modal_model="shifted"``). The ``"sweep"`` model is the project's FE diameter sweep and has no place for it.
+
+    Parameters
+    ----------
+    wheel_modes : xarray.Dataset or None
+        The modal model (None: the shipped one; nothing to check).
+    modal_model : str
+        ``"sweep"`` or ``"shifted"``.
+
+    Raises
+    ------
+    ModelError
+        A modal model given with ``modal_model="sweep"``, or not a Dataset of the ``load_wheel_modes`` schema.
+    """
+    if wheel_modes is None:
+        return
+    if not isinstance(wheel_modes, xr.Dataset):
+        raise ModelError("wheel_modes", f"a load_wheel_modes Dataset, got {type(wheel_modes).__name__}")
+    missing = [v for v in ("frequency", "damping_ratio", "modal_mass", "psi", "n") if v not in wheel_modes]
+    if missing:
+        raise ModelError("wheel_modes", f"the modal model lacks {missing} (load it with workbench.load_wheel_modes)")
+    if modal_model != "shifted":
+        raise ModelError("modal_model", "a modal model of one's own is moved to each event's diameter along "
+                                        "straight lines: modal_model='shifted' (the 'sweep' model is the FE's "
+                                        f"diameter sweep), got {modal_model!r}")
+
+
+def _token(wheel_modes: xr.Dataset | None) -> str:
+    """A content key of a modal model for the per-process cache ('' for the shipped one)."""
+    if wheel_modes is None:
+        return ""
+    import hashlib
+    h = hashlib.sha1()
+    for v in ("frequency", "damping_ratio", "modal_mass", "psi", "n"):
+        h.update(np.ascontiguousarray(wheel_modes[v].values, dtype=float).tobytes())
+    h.update("|".join(str(m) for m in wheel_modes["mode"].values).encode())
+    return h.hexdigest()
+
+
 def _sweep_modes(diameter: float) -> xr.Dataset:
     from ..wheel_model import wheel_modes_at
     ds = wheel_modes_at(float(diameter), frequencies="measured")
@@ -267,7 +312,8 @@ def _sweep_modes(diameter: float) -> xr.Dataset:
 
 
 def wheel_modes_for(diameter: float, modal_model: str = "sweep", slopes: Mapping[str, float] | None = None,
-                    fe_slopes: bool = True, diameter_step: float = 0.5e-3) -> xr.Dataset:
+                    fe_slopes: bool = True, diameter_step: float = 0.5e-3,
+                    wheel_modes: xr.Dataset | None = None) -> xr.Dataset:
     """Wheel modal model at a diameter, cached per process.
 
     Parameters
@@ -282,6 +328,9 @@ def wheel_modes_for(diameter: float, modal_model: str = "sweep", slopes: Mapping
         ``"shifted"``: FE df/dD for the modes not in ``slopes``.
     diameter_step : float
         Rounding step [m] of the cache (0: no rounding).
+    wheel_modes : xarray.Dataset or None
+        ``"shifted"``: the modal model to shift (a modal model of one's own at the reference diameter, see
+        :func:`check_wheel_modes`); None: the shipped 916 mm model.
 
     Returns
     -------
@@ -290,17 +339,19 @@ def wheel_modes_for(diameter: float, modal_model: str = "sweep", slopes: Mapping
     """
     if modal_model not in MODAL_MODELS:
         raise ModelError("modal_model", f"one of {MODAL_MODELS}, got {modal_model!r}")
+    check_wheel_modes(wheel_modes, modal_model)
     if not np.isfinite(diameter):
         raise ModelError("diameter", f"must be finite, got {diameter!r}")
     d = round(float(diameter) / diameter_step) * diameter_step if diameter_step else float(diameter)
     d = round(d, 7)
     skey = tuple(sorted((slopes or {}).items())) if modal_model == "shifted" else ()
-    key = (modal_model, d, skey, bool(fe_slopes) if modal_model == "shifted" else None)
+    key = (modal_model, d, skey, bool(fe_slopes) if modal_model == "shifted" else None, _token(wheel_modes))
     if key in _CACHE:
         _STATS["hits"] += 1
         return _CACHE[key]
     _STATS["misses"] += 1
-    ds = _sweep_modes(d) if modal_model == "sweep" else shifted_wheel_modes(d, slopes, fe_slopes=fe_slopes)
+    ds = _sweep_modes(d) if modal_model == "sweep" else shifted_wheel_modes(d, slopes, base=wheel_modes,
+                                                                           fe_slopes=fe_slopes)
     _CACHE[key] = ds
     return ds
 
@@ -317,11 +368,13 @@ class _Options:
     method: str = "fast"
     f_max: float = F_MAX
     squeal_band: tuple = SQUEAL_BAND
+    wheel_modes: xr.Dataset | None = field(default=None, compare=False)   # "shifted": one's own (None: shipped)
 
 
 def event_case(diameter: float, wheel_load: float, speed: float | None = None, *, base=None,
                modal_model: str = "sweep", slopes: Mapping[str, float] | None = None, fe_slopes: bool = True,
-               load_method: str = "power", scale_creep_axes: bool = True, diameter_step: float = 0.5e-3):
+               load_method: str = "power", scale_creep_axes: bool = True, diameter_step: float = 0.5e-3,
+               wheel_modes: xr.Dataset | None = None):
     """The squeal case of one event (module doc).
 
     Parameters
@@ -346,6 +399,8 @@ def event_case(diameter: float, wheel_load: float, speed: float | None = None, *
         Give the creep law the load-scaled half-axes.
     diameter_step : float
         Rounding step [m] of the modal-model cache.
+    wheel_modes : xarray.Dataset or None
+        ``"shifted"``: a modal model of one's own at the reference diameter (:func:`check_wheel_modes`).
 
     Returns
     -------
@@ -358,7 +413,7 @@ def event_case(diameter: float, wheel_load: float, speed: float | None = None, *
     if not v > 0:
         raise ModelError("speed", f"must be > 0 m/s, got {speed!r}")
     base = _base_case() if base is None else base
-    modes = wheel_modes_for(diameter, modal_model, slopes, fe_slopes, diameter_step)
+    modes = wheel_modes_for(diameter, modal_model, slopes, fe_slopes, diameter_step, wheel_modes)
     contact = base.contact.at_load(float(wheel_load), method=load_method)
     creep = base.creep.replace(wheel_load=float(wheel_load), speed=v)
     if scale_creep_axes:
@@ -377,7 +432,7 @@ def _base_case():
 def _run_one(diameter, wheel_load, speed, grid, weights, opt: _Options):
     case = event_case(diameter, wheel_load, speed, modal_model=opt.modal_model, slopes=dict(opt.slopes),
                       fe_slopes=opt.fe_slopes, load_method=opt.load_method, scale_creep_axes=opt.scale_creep_axes,
-                      diameter_step=opt.diameter_step)
+                      diameter_step=opt.diameter_step, wheel_modes=opt.wheel_modes)
     chart = case.stability_chart(grid, method=opt.method, f_max=opt.f_max, squeal_band=opt.squeal_band)
     labels = [base_mode(x) for x in chart["dominant_squeal_mode"].values]
     freq = np.asarray(chart["dominant_squeal_frequency"].values, dtype=float)
@@ -414,7 +469,7 @@ def _modal_arrays(d, opt: "_Options"):
         sm = sweep_modes("measured")
         m = sm.at(d)
         return sm.labels, sm.n, m["frequency"], m["damping_ratio"], m["modal_mass"], m["psi"]
-    base = _base_modes()
+    base = _base_modes() if opt.wheel_modes is None else opt.wheel_modes
     given = dict(opt.slopes)
     fe = fe_wear_slopes() if opt.fe_slopes else {}
     labels = tuple(str(x) for x in base["mode"].values)
@@ -432,7 +487,7 @@ def _modal_arrays(d, opt: "_Options"):
 
 def event_batch(diameter, wheel_load, speed, *, modal_model: str = "sweep", slopes: Mapping[str, float] | None = None,
                 fe_slopes: bool = True, load_method: str = "power", scale_creep_axes: bool = True,
-                diameter_step: float = 0.5e-3):
+                diameter_step: float = 0.5e-3, wheel_modes: xr.Dataset | None = None):
     """The events as the rows of a ``workbench.squeal.ChartBatch`` (the cases of :func:`event_case`, as arrays).
 
     Parameters
@@ -455,6 +510,8 @@ def event_batch(diameter, wheel_load, speed, *, modal_model: str = "sweep", slop
         Give the creep law the load-scaled half-axes.
     diameter_step : float
         The modal model is evaluated at the diameter rounded to this step [m] (as :func:`wheel_modes_for`).
+    wheel_modes : xarray.Dataset or None
+        ``"shifted"``: a modal model of one's own at the reference diameter (:func:`check_wheel_modes`).
 
     Returns
     -------
@@ -465,8 +522,9 @@ def event_batch(diameter, wheel_load, speed, *, modal_model: str = "sweep", slop
     d = np.atleast_1d(np.asarray(diameter, float))
     q = np.atleast_1d(np.asarray(wheel_load, float))
     v = np.atleast_1d(np.asarray(speed, float))
+    check_wheel_modes(wheel_modes, modal_model)
     opt = _Options(modal_model, tuple(sorted((slopes or {}).items())), bool(fe_slopes), load_method,
-                   bool(scale_creep_axes), float(diameter_step))
+                   bool(scale_creep_axes), float(diameter_step), wheel_modes=wheel_modes)
     labels, n, f, zeta, mass, psi = _modal_arrays(_rounded(d, diameter_step), opt)
     base = _base_case()
     contact = [base.contact.at_load(float(x), method=load_method) for x in q]
@@ -636,7 +694,8 @@ def run_events(events: xr.Dataset, wheel_type: str | None = "A", *, modal_model:
                slopes: Mapping[str, float] | None = None, fe_slopes: bool = True, prior=None,
                load_method: str = "power", scale_creep_axes: bool = True, diameter_step: float = 0.5e-3,
                method: str = "fast", f_max: float = F_MAX, squeal_band=SQUEAL_BAND,
-               scheduler="threads", chunk_size: int | None = None, progress: bool = True) -> xr.Dataset:
+               scheduler="threads", chunk_size: int | None = None, progress: bool = True,
+               wheel_modes: xr.Dataset | None = None) -> xr.Dataset:
     """Run the squeal model for every event of a wheel type over a creepage prior (module doc).
 
     Parameters
@@ -672,6 +731,9 @@ def run_events(events: xr.Dataset, wheel_type: str | None = "A", *, modal_model:
         Events per task (default from the number of workers).
     progress : bool
         Show a progress bar on stderr.
+    wheel_modes : xarray.Dataset or None
+        ``"shifted"``: a modal model of one's own at the reference diameter (:func:`check_wheel_modes`;
+        recorded in the attrs as ``wheel_modes``); None: the shipped 916 mm model.
 
     Returns
     -------
@@ -693,6 +755,7 @@ def run_events(events: xr.Dataset, wheel_type: str | None = "A", *, modal_model:
     if method not in _METHODS:
         raise ModelError("method", f"one of {_METHODS}, got {method!r}")
     method = "refined" if method == "reference" else method
+    check_wheel_modes(wheel_modes, modal_model)
     grid, weights = _check_prior(prior)
     events = select_events(events, wheel_type, required=("diameter", "wheel_load"))
     _check_values(events, modal_model)
@@ -704,14 +767,15 @@ def run_events(events: xr.Dataset, wheel_type: str | None = "A", *, modal_model:
     v = np.where(speed_given, v, DEFAULT_SPEED)
     opt = _Options(modal_model, tuple(sorted((slopes or {}).items())), bool(fe_slopes), load_method,
                    bool(scale_creep_axes), float(diameter_step), method, float(f_max),
-                   tuple(float(x) for x in squeal_band))
+                   tuple(float(x) for x in squeal_band), wheel_modes)
     if modal_model == "shifted" and fe_slopes:
         fe_wear_slopes()   # fail early (and warm this process's cache) if the FE table is unavailable
     client = _client_for(scheduler)
     if method == "fast":
         chunks = _chunks(d, client, chunk_size, fast=True)
         batch = event_batch(d, q, v, modal_model=modal_model, slopes=slopes, fe_slopes=fe_slopes,
-                            load_method=load_method, scale_creep_axes=scale_creep_axes, diameter_step=diameter_step)
+                            load_method=load_method, scale_creep_axes=scale_creep_axes, diameter_step=diameter_step,
+                            wheel_modes=wheel_modes)
         tasks = [dask.delayed(_run_batch, pure=False)(batch.subset(idx), grid, weights, opt) for idx in chunks]
     else:
         chunks = _chunks(d, client, chunk_size)
@@ -808,5 +872,7 @@ def _assemble(events, per_event, grid, weights, speed_given, opt, sched_name, el
                     f"{100 * grid[-1]:g} %", default_speed=DEFAULT_SPEED, scheduler=str(sched_name),
                     elapsed_s=float(elapsed), n_events=n,
                     slopes="; ".join(f"{k}: {v:g} Hz/m" for k, v in opt.slopes) or "none",
+                    wheel_modes="shipped" if opt.wheel_modes is None else
+                    str(opt.wheel_modes.attrs.get("source", "given (in memory)")),
                     synthetic=int(events.attrs.get("synthetic", 0)), source=str(events.attrs.get("source", "")))
     return ds

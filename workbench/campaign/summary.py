@@ -117,7 +117,10 @@ def _campaign_lines(result) -> list[str]:
           f"- events of type {sel.wheel_type}: {sel.n_events}; assigned: {int(result.events['assigned'].sum())}; "
           f"modelled: {int(result.events['modelled'].sum())}; scored: {result.headline.get('n_scored', 0)}",
           "- assigned modes: " + ", ".join(f"{m} {int(n)}" for m, n in result.assigned.counts.items()),
-          f"- model: modal model `{sel.modal_model}`, kH from the load (`{model.attrs.get('load_method')}`), creepage "
+          f"- model: modal model `{sel.modal_model}`"
+          + ("" if getattr(sel, "wheel_modes", None) is None else
+             f" of one's own ({sel.wheel_modes.attrs.get('source', 'given in memory')})")
+          + f", kH from the load (`{model.attrs.get('load_method')}`), creepage "
           f"prior uniform {100 * grid[0]:.2f}-{100 * grid[-1]:.2f} % on {grid.size} points, speed = event speed "
           f"({paper.get('operating.speed_kmh'):g} km/h if missing), squeal band {model.attrs.get('squeal_band')} Hz",
           f"- classes scored: {', '.join(result.classes)} ('other' = a dominant mode never observed)", ""]

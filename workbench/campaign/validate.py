@@ -50,13 +50,13 @@ import xarray as xr
 
 from .. import datasets, paper
 from ..errors import ModelError
-from ..io import load_events, load_modal_test, load_wheel_loads
+from ..io import load_events, load_modal_test, load_wheel_loads, load_wheel_modes
 from ..labels import STABLE
 from .assignment import AssignmentWarning, ModeAssignment, assign_modes, candidate_modes
 from .hypotheses import HypothesisWarning, test_hypotheses
 from .output import write_step as _write_files
 from .regression import analyse_campaign, campaign_table, fig8_data
-from .runner import SWEEP_RANGE, creepage_prior, fe_wear_slopes, outside_sweep, run_events
+from .runner import SWEEP_RANGE, check_wheel_modes, creepage_prior, fe_wear_slopes, outside_sweep, run_events
 from .scoring import ScoreReport, ScoringWarning, frequency_error, score_all
 from .summary import headline_text, score_of, summary_markdown
 
@@ -73,6 +73,9 @@ DEFAULT_EVENTS = datasets.path(EVENTS_NAME)   # shipped data, hash-checked
 DEFAULT_WHEEL_LOADS = datasets.path(WHEEL_LOADS_NAME)
 DEFAULT_MODAL_TEST = datasets.path(MODAL_TEST_NAME)
 MODELLED_WHEEL_TYPE = "A"    # the wheel of the modal test (Table 2) and of the FE modal model (sweep, shifted)
+CALIBRATE_OWN_MODES = ("the calibration samples the project FE's shapes across the tread, its (0,C) mass and its "
+                       "unobserved modes, which a modal model of one's own (wheel_modes) does not have: run the "
+                       "forward model only (calibrate=False, --no-calibrate)")
 OTHER = "other"
 SQUEAL_LOAD_RANGE = (float(paper.get("field.squeal_wheel_load_min")),   # N, Sec. 4.4
                      float(paper.get("field.squeal_wheel_load_max")))
@@ -121,6 +124,9 @@ class SelectResult:
         Boolean per event: valid load and (``"sweep"``) diameter inside the FE sweep range.
     warnings : tuple of str
         The bad events, one line per kind.
+    wheel_modes : xarray.Dataset or None
+        A modal model of one's own (``workbench.load_wheel_modes``) at the reference diameter, moved to each
+        event's diameter along straight lines (``modal_model="shifted"``); None: the shipped FE modal model.
     """
 
     events: xr.Dataset
@@ -131,6 +137,13 @@ class SelectResult:
     modal_model: str
     modelled: np.ndarray
     warnings: tuple[str, ...] = ()
+    wheel_modes: xr.Dataset | None = None
+
+    @property
+    def own_modal_data(self) -> bool:
+        """The wheel is described by modal data of one's own (``wheel_modes`` given): the project's FE (its
+        df/dD slopes, tread shapes and unobserved modes) does not describe it."""
+        return self.wheel_modes is not None
 
     @property
     def ids(self) -> np.ndarray:
@@ -166,8 +179,8 @@ def _bad_events(ids, d, q, wheel_type, modal_model) -> tuple[np.ndarray, list[st
     return ~bad_q & (~outside if modal_model == "sweep" else np.ones(ids.size, bool)), problems
 
 
-def select_step(events=None, *, wheel_type: str = "A", modal_model: str = "sweep", modal_test=None,
-                on_bad: str = "warn") -> SelectResult:
+def select_step(events=None, *, wheel_type: str = "A", modal_model: str | None = None, modal_test=None,
+                on_bad: str = "warn", wheel_modes=None) -> SelectResult:
     """Step 1: the events of one wheel type and which of them can be modelled.
 
     Parameters
@@ -176,12 +189,17 @@ def select_step(events=None, *, wheel_type: str = "A", modal_model: str = "sweep
         Events file, ``workbench.load_events`` Dataset, or None for the shipped SYNTHETIC campaign.
     wheel_type : str
         The wheel type to validate.
-    modal_model : str
-        ``"sweep"`` (diameters outside the FE sweep range cannot be modelled) or ``"shifted"``.
+    modal_model : str or None
+        ``"sweep"`` (diameters outside the FE sweep range cannot be modelled) or ``"shifted"``; None: ``"sweep"``,
+        or ``"shifted"`` when ``wheel_modes`` is given (the only model that can use it).
     modal_test : str, pathlib.Path, xarray.Dataset or None
         The modal test (default the shipped Table 2).
     on_bad : str
         ``"warn"``: leave bad events out with a warning; ``"error"``: raise.
+    wheel_modes : str, pathlib.Path, xarray.Dataset or None
+        A modal model of one's own at the reference diameter (``workbench.load_wheel_modes`` schema); None: the
+        shipped FE modal model. A wheel type other than :data:`MODELLED_WHEEL_TYPE` needs both this and its own
+        ``modal_test``.
 
     Returns
     -------
@@ -191,14 +209,18 @@ def select_step(events=None, *, wheel_type: str = "A", modal_model: str = "sweep
     Raises
     ------
     ModelError
-        No events of the wheel type; a wheel type other than :data:`MODELLED_WHEEL_TYPE` (no modal data of its
-        own); no event can be modelled; bad events with ``on_bad="error"``.
+        No events of the wheel type; a wheel type other than :data:`MODELLED_WHEEL_TYPE` without modal data of
+        its own (``modal_test`` and ``wheel_modes``); ``wheel_modes`` with ``modal_model="sweep"``; no event can be
+        modelled; bad events with ``on_bad="error"``.
     """
     if on_bad not in ("warn", "error"):
         raise ModelError("on_bad", f"'warn' or 'error', got {on_bad!r}")
     ev_all = events if isinstance(events, xr.Dataset) else load_events(
         datasets.fetch(EVENTS_NAME) if events is None else events)
     source = str(ev_all.attrs.get("source", "(in memory)"))
+    own = wheel_modes if wheel_modes is None or isinstance(wheel_modes, xr.Dataset) else load_wheel_modes(wheel_modes)
+    modal_model = ("shifted" if own is not None else "sweep") if modal_model is None else modal_model
+    check_wheel_modes(own, modal_model)
     mt = modal_test if isinstance(modal_test, xr.Dataset) else load_modal_test(
         modal_test or datasets.fetch(MODAL_TEST_NAME))
     if "wheel_type" not in ev_all:
@@ -207,11 +229,11 @@ def select_step(events=None, *, wheel_type: str = "A", modal_model: str = "sweep
     if not (types == str(wheel_type)).any():
         raise ModelError("wheel_type", f"no events of wheel type {wheel_type!r} in {source} (types present: "
                                        f"{sorted(set(types))})")
-    if str(wheel_type) != MODELLED_WHEEL_TYPE:
-        raise ModelError("wheel_type", f"wheel type {wheel_type!r} has no modal data: the modal test (Table 2) and "
-                                       f"the FE modal model of the per-event runs (sweep or shifted) are of wheel "
-                                       f"type {MODELLED_WHEEL_TYPE} only; modelling type {wheel_type!r} with them "
-                                       "would score another wheel's modes")
+    if str(wheel_type) != MODELLED_WHEEL_TYPE and (modal_test is None or own is None):
+        raise ModelError("wheel_type", f"wheel type {wheel_type!r} has no modal data: the shipped modal test "
+                                       f"(Table 2) and FE modal model are of wheel type {MODELLED_WHEEL_TYPE} only; "
+                                       f"modelling type {wheel_type!r} with them would score another wheel's modes. "
+                                       f"Give its own modal test (--modal-test) and modal model (--wheel-modes)")
     ev = ev_all.isel(event=np.flatnonzero(types == str(wheel_type)))
     ids = ev["event"].values.astype(str)
     modelled, problems = _bad_events(ids, np.asarray(ev["diameter"].values, dtype=float),
@@ -221,7 +243,7 @@ def select_step(events=None, *, wheel_type: str = "A", modal_model: str = "sweep
     if not modelled.any():
         raise ModelError("events", f"no event of wheel type {wheel_type!r} can be modelled: " + "; ".join(problems))
     return SelectResult(ev, mt, str(wheel_type), source, bool(int(ev_all.attrs.get("synthetic", 0))), modal_model,
-                        modelled, tuple(problems))
+                        modelled, tuple(problems), own)
 
 
 # ------------------------------------------------------------------------------------------------ 2. assign
@@ -411,7 +433,7 @@ def model_step(selected: SelectResult, regressed: RegressResult, *, prior=None, 
     model = run_events(selected.events.isel(event=np.flatnonzero(selected.modelled)), selected.wheel_type,
                        modal_model=selected.modal_model, slopes=dict(regressed.slopes) if shifted else None,
                        fe_slopes=fe_slopes, prior=prior, load_method=load_method, scheduler=scheduler,
-                       progress=progress)
+                       progress=progress, wheel_modes=selected.wheel_modes)
     model.attrs["synthetic"] = int(selected.synthetic)
     warn = ()
     if shifted:
@@ -833,11 +855,11 @@ def write_step(result: ValidationResult, out, wheel_loads=None) -> tuple[Path, .
     return files
 
 
-def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str = "sweep", scheduler="threads",
+def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str | None = None, scheduler="threads",
              n_creepage: int = 41, prior=None, modal_test=None, wheel_loads=None, load_method: str = "power",
              fe_slopes: bool = True, n_boot: int = 1000, n_permutations: int = 999, seed: int = 0,
              progress: bool = True, on_bad: str = "warn", calibrate: bool = True, uncertainty=None,
-             n_samples: int = 64, mcmc: bool = True, cache: bool = True) -> ValidationResult:
+             n_samples: int = 64, mcmc: bool = True, cache: bool = True, wheel_modes=None) -> ValidationResult:
     """Validate the squeal model against a field campaign: the steps of the module doc, composed.
 
     Parameters
@@ -848,8 +870,9 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str =
         The wheel type to validate.
     out : str, pathlib.Path or None
         Report directory (None: nothing is written).
-    modal_model : str
-        ``"sweep"`` (FE diameter sweep) or ``"shifted"`` (the 916 mm model along the regression / FE slopes).
+    modal_model : str or None
+        ``"sweep"`` (FE diameter sweep) or ``"shifted"`` (the 916 mm model along the regression / FE slopes);
+        None: ``"sweep"``, or ``"shifted"`` when ``wheel_modes`` is given.
     scheduler : str or distributed.Client
         Dask scheduler of the per-event model runs.
     n_creepage : int
@@ -885,11 +908,22 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str =
         Run emcee after the calibration's MAP + Laplace fit.
     cache : bool
         Use the run bank's disk cache.
+    wheel_modes : str, pathlib.Path, xarray.Dataset or None
+        A modal model of one's own at the reference diameter (``workbench.load_wheel_modes`` schema: a modal fit
+        of measured receptances, another FE), moved to each event's diameter along the regression slopes (the
+        FE df/dD where a mode has none and the wheel is of type A); None: the shipped FE modal model. With it the
+        calibration is refused (``calibrate=False`` needed): its uncertainty model samples the project FE's
+        shapes across the tread and its unobserved modes, which a modal model of one's own does not have.
 
     Returns
     -------
     ValidationResult
         The step results (and the files written).
+
+    Raises
+    ------
+    ModelError
+        The errors of :func:`select_step`; ``wheel_modes`` with ``calibrate=True``.
 
     Warns
     -----
@@ -897,7 +931,15 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str =
         Each warning of the steps (they are in ``ValidationResult.warnings`` and ``summary.md`` too).
     """
     selected = select_step(events, wheel_type=wheel_type, modal_model=modal_model, modal_test=modal_test,
-                           on_bad=on_bad)
+                           on_bad=on_bad, wheel_modes=wheel_modes)
+    if calibrate and selected.own_modal_data:
+        raise ModelError("calibrate", CALIBRATE_OWN_MODES)
+    if fe_slopes and selected.wheel_type != MODELLED_WHEEL_TYPE:
+        fe_slopes = False       # the FE is of wheel type A: its df/dD says nothing about another wheel
+        selected = replace(selected, warnings=selected.warnings + (
+            f"wheel type {selected.wheel_type}: the FE df/dD (of type {MODELLED_WHEEL_TYPE}) not used: the "
+            "assignment's prior slopes are 0 with a weak prior and a mode without a regression slope keeps its "
+            "frequency at every diameter",))
     assigned = assign_step(selected, fe_slopes=fe_slopes)
     regressed = regress_step(selected, assigned)
     model = model_step(selected, regressed, prior=prior, n_creepage=n_creepage, fe_slopes=fe_slopes,

@@ -49,6 +49,8 @@ EXAMPLES: dict[str, list[tuple[str, str]]] = {
     "validate": [("validate --out out/validate", "the shipped SYNTHETIC campaign, wheel type A, with the calibration"),
                  ("validate --no-calibrate --out out/validate-forward", "the forward model only (about 20 s)"),
                  ("validate --events my_events.csv --out out/my-validation", "your own campaign (data/README.md)"),
+                 ("validate --wheel-modes my_modes.csv --no-calibrate --out out/my-modes",
+                  "your own wheel modal model (load_wheel_modes schema), forward model"),
                  ("validate --n-creepage 11 --n-boot 200 --n-permutations 199 --out out/validate-quick",
                   "a quicker, coarser run")],
     "wheel-modes": [("wheel-modes --out out/wheel_modes.csv", "the shipped default modal model, rebuilt"),

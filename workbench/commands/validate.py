@@ -23,16 +23,22 @@ def register(sub) -> None:
                                         "scores, hypotheses, figures and summary.md in --out")
     p.add_argument("--events", type=Path, default=None,
                    help="events file (default: the shipped SYNTHETIC campaign data/synthetic/campaign_events.csv)")
-    p.add_argument("--wheel-type", default="A", help="wheel type to model (default A; the modal test and the FE modal "
-                                                     "model are of type A, another type is refused)")
+    p.add_argument("--wheel-type", default="A", help="wheel type to model (default A; the shipped modal test and FE "
+                                                     "modal model are of type A: another type needs its own "
+                                                     "--modal-test and --wheel-modes)")
     from ._table_format import table_format_arguments
     table_format_arguments(p)       # --sep, --decimal of --events and --wheel-loads
     p.add_argument("--modal-test", type=Path, default=None,
                    help="modal test of the wheel at 916 mm (Table 2 layout; default data/paper/modal_test_type_A.csv)")
+    p.add_argument("--wheel-modes", type=Path, default=None,
+                   help="wheel modal model CSV of one's own at 916 mm (load_wheel_modes schema, e.g. from "
+                        "'workbench wheel-modes' or a modal fit), moved to each event's diameter along the regression "
+                        "slopes (--modal-model shifted); forward model only (--no-calibrate: the calibration samples "
+                        "the project FE's tread shapes); default the shipped FE modal model")
     p.add_argument("--out", type=Path, default=Path("out/validate"), help="report directory (default out/validate)")
-    p.add_argument("--modal-model", choices=("sweep", "shifted"), default="sweep",
+    p.add_argument("--modal-model", choices=("sweep", "shifted"), default=None,
                    help="wheel modal model at the event diameter: FE diameter sweep (default) or the 916 mm model "
-                        "shifted along the per-mode regression / FE slopes")
+                        "shifted along the per-mode regression / FE slopes (the default with --wheel-modes)")
     p.add_argument("--scheduler", default="threads",
                    help="dask scheduler: threads (default), processes, sync, or a distributed scheduler address")
     p.add_argument("--n-creepage", type=_positive_int, default=41,
@@ -56,9 +62,21 @@ def register(sub) -> None:
 
 def check(args):
     """The options and the input files, before any work; returns the events, the wheel-load sample (None: the
-    shipped default) and the uncertainty model (None: no calibration), loaded."""
-    from ..io import load_events, load_wheel_loads
+    shipped default), the uncertainty model (None: no calibration) and the modal model of one's own (None: the
+    shipped one), loaded."""
+    from ..errors import OptionError
+    from ..io import load_events, load_modal_test, load_wheel_loads, load_wheel_modes
     from ._options import work_size
+    if args.wheel_modes is not None and args.modal_model == "sweep":
+        raise OptionError("--modal-model", "sweep is the project FE's diameter sweep; a modal model of one's own "
+                                           "(--wheel-modes) is moved along straight lines: --modal-model shifted")
+    if args.wheel_modes is not None and not args.no_calibrate:
+        from ..campaign.validate import CALIBRATE_OWN_MODES
+        raise OptionError("--wheel-modes", CALIBRATE_OWN_MODES.replace("calibrate=False, ", ""))
+    if args.wheel_type != "A" and (args.modal_test is None or args.wheel_modes is None):
+        raise OptionError("--wheel-type", f"wheel type {args.wheel_type!r} has no modal data: the shipped modal "
+                                          "test and FE modal model are of type A; give --modal-test and "
+                                          "--wheel-modes of that wheel")
     work_size("--n-creepage", args.n_creepage, "prior")
     work_size("--n-boot", args.n_boot, "resamples")
     work_size("--n-permutations", args.n_permutations, "resamples")
@@ -69,7 +87,10 @@ def check(args):
     # bad files are refused now, not after the model runs
     events = None if args.events is None else load_events(args.events, **dialect)
     wheel_loads = None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads, **dialect)
-    return events, wheel_loads, _uncertainty(args)      # a bad uncertainty file too
+    if args.modal_test is not None:
+        load_modal_test(args.modal_test)
+    wheel_modes = None if args.wheel_modes is None else load_wheel_modes(args.wheel_modes)
+    return events, wheel_loads, _uncertainty(args), wheel_modes      # a bad uncertainty file too
 
 
 _LOCAL_SCHEDULERS = ("threads", "processes", "sync", "synchronous", "single-threaded")
@@ -103,12 +124,12 @@ def _uncertainty(args):
 
 def run(args) -> int:
     from ._options import output
-    events, wheel_loads, uncertainty = check(args)
+    events, wheel_loads, uncertainty, wheel_modes = check(args)
     with output(args, "validate") as out:
-        return _run(args, out, events, wheel_loads, uncertainty)
+        return _run(args, out, events, wheel_loads, uncertainty, wheel_modes)
 
 
-def _run(args, out, events, wheel_loads, uncertainty) -> int:
+def _run(args, out, events, wheel_loads, uncertainty, wheel_modes=None) -> int:
     import warnings
 
     from ..campaign.summary import headline_text
@@ -121,7 +142,7 @@ def _run(args, out, events, wheel_loads, uncertainty) -> int:
                        n_boot=args.n_boot, n_permutations=args.n_permutations,
                        on_bad="error" if args.strict else "warn", progress=not args.no_progress,
                        calibrate=not args.no_calibrate, uncertainty=uncertainty, n_samples=args.n_samples,
-                       mcmc=not args.no_mcmc, cache=not args.no_cache)
+                       mcmc=not args.no_mcmc, cache=not args.no_cache, wheel_modes=wheel_modes)
     print(headline_text(res))
     print(f"wrote {len(res.files)} files to {args.out} (summary: {args.out / 'summary.md'})")
     return 0
