@@ -77,3 +77,32 @@ def test_ensemble_cache_checksum_and_members(small_update, tmp_path):
     assert len(draws) == 4 and all(d.attrs["diameter"] == 0.9 for d in draws)
     with pytest.raises(ModelError):
         ensemble_modes(ens, 0, 0.95)
+
+
+def _toy_ensemble(contact_scale: float):
+    """Two modes, one member, two diameters; the second mode's contact amplitude scaled at both diameters."""
+    import xarray as xr
+    psi = np.array([[[1.0, 0.1, 0.2], [0.1, 0.0, 1.0]]] * 2)            # (diameter, mode, direction)
+    mass = np.array([[120.0, 300.0]] * 2)
+    psi[:, 1] *= contact_scale
+    ens = xr.Dataset(
+        dict(frequency=(("member", "diameter", "mode"), np.array([[[4240.0, 5100.0], [4270.0, 5130.0]]])),
+             modal_mass=(("member", "diameter", "mode"), mass[None]),
+             psi=(("member", "diameter", "mode", "direction"), psi[None]),
+             rms_pct=("member", [4.7])),
+        coords=dict(member=[0], diameter=[0.916, 0.8976], mode=["m0", "m1"], direction=[1, 2, 3],
+                    n=("mode", [2, 3]), symmetry=("mode", ["S", "S"]), table2=("mode", ["(2,C)", ""])))
+    return ens
+
+
+def test_ensemble_modes_drops_a_mode_without_contact_motion():
+    """A member's mode with a contact amplitude 1e-3 of a normal one has a contact modal mass of 300 kg / 1e-6 =
+    3e8 kg, outside the squeal model's range (it once made the squeal case refuse an ensemble member): it is
+    dropped and named; at amplitude 0.1 (3e4 kg) it stays, with the mass that follows from the scaling."""
+    from workbench.ranges import RANGES
+    keep = ensemble_modes(_toy_ensemble(0.1), 0, 0.9068)
+    assert list(keep.mode.values) == ["(2,C)", "(3,R)#2"] and keep.attrs["dropped_no_contact"] == "none"
+    assert float(keep.modal_mass.isel(mode=1)) == pytest.approx(300.0 / 0.1 ** 2, rel=1e-12)
+    drop = ensemble_modes(_toy_ensemble(1e-3), 0, 0.9068)
+    assert list(drop.mode.values) == ["(2,C)"] and drop.attrs["dropped_no_contact"] == "(3,R)#2"
+    assert float(drop.modal_mass.max()) <= RANGES["modal_mass"].high

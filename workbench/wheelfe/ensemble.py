@@ -38,6 +38,7 @@ import xarray as xr
 from scipy.optimize import linear_sum_assignment
 
 from ..errors import DataError, ModelError, Problem
+from ..ranges import RANGES
 from .contact import contact_amplitudes
 from .sweep import D_MAX, D_MIN, _source_hash, cache_dir, worn_geometry
 from .wheelset import SYMMETRIES, WheelsetGeometry, _sorted_shapes, solve_wheelset
@@ -370,6 +371,9 @@ def load_ensemble(path) -> xr.Dataset:
     return ds
 
 
+_MASS_MAX = RANGES["modal_mass"].high     # kg (1e6)
+
+
 def ensemble_modes(ens: xr.Dataset, member: int, diameter: float | None = None) -> xr.Dataset:
     """One member's modal model of the contact at a diameter (linear between the sweep's diameters).
 
@@ -388,7 +392,8 @@ def ensemble_modes(ens: xr.Dataset, member: int, diameter: float | None = None) 
         frequency [Hz], damping_ratio (NaN), modal_mass [kg], psi (mode, direction), coords n, family, symmetry,
         table2, ensemble_label (the ensemble's own name); labels of the paper's kind (``squeal_labels``), so
         that the squeal model takes it once damping is set (``physics.wheel.with_paper_rules``); modes not
-        identified at that diameter are dropped.
+        identified at that diameter are dropped, and so are modes with almost no motion at the contact (modal
+        mass there above 1e6 kg, the squeal model's range; named in ``attrs["dropped_no_contact"]``).
     """
     d = ens.diameter.values
     D = float(d[0] if diameter is None else diameter)
@@ -408,6 +413,11 @@ def ensemble_modes(ens: xr.Dataset, member: int, diameter: float | None = None) 
     c = phi[np.arange(len(phi)), np.argmax(np.abs(np.nan_to_num(phi)), axis=1)]
     f = (1 - w) * e.frequency.values[ia] + w * e.frequency.values[ib]
     keep = np.isfinite(f) & np.isfinite(c) & (c != 0)
+    # a mode with (almost) no motion at the contact: its modal mass there exceeds the squeal model's declared
+    # range (workbench.ranges "modal_mass", 1e6 kg: a receptance residue psi^2/m below 1e-6 1/kg, 1e-4 of a
+    # 100 kg squeal mode's); it adds nothing to the contact mobilities and is dropped, named in the attrs
+    heavy = keep & (1.0 / np.where(c != 0, c, 1.0) ** 2 > _MASS_MAX)
+    keep &= ~heavy
     labels, family = squeal_labels(ens)
     out = xr.Dataset(
         dict(frequency=("mode", f[keep], {"units": "Hz"}),
@@ -420,7 +430,8 @@ def ensemble_modes(ens: xr.Dataset, member: int, diameter: float | None = None) 
         attrs=dict(member=int(member), diameter=D, rms_pct=float(e.rms_pct),
                    label_rule="Table 2 label where matched; otherwise (n,C), (n,R) or (n,0) by the largest |psi| "
                               "of the reference (member 0, first diameter) at the contact, with a variant #k >= 2 "
-                              "(the number m of nodal circles of an axial mode is not known from the contact)"))
+                              "(the number m of nodal circles of an axial mode is not known from the contact)",
+                   dropped_no_contact=", ".join(np.asarray(labels)[heavy]) or "none"))
     return out
 
 
