@@ -152,17 +152,28 @@ class Panels:
     _far: np.ndarray = field(repr=False, default=None)
     _cache: dict = field(repr=False, default_factory=dict)
 
-    @property
-    def _near_terms(self) -> np.ndarray:
-        """The slot constants of Eqs. 1-4 of every panel's near modes (w^2, 2 zeta w, n Omega, w11, w31, w33),
-        (6, Np, K) (padding: weight 0)."""
-        if "near" not in self._cache:
+    def _near_terms(self, which) -> np.ndarray:
+        """The slot constants of Eqs. 1-4 of every panel's near modes, those named in ``which`` of (w2, zw, shift,
+        w11, w31, w33) = (w^2, 2 zeta w, n Omega, the weights), as one (Np, len(which), K) array (padding: weight
+        0), cached per set: a point's constants are one contiguous row to gather."""
+        key = ("near",) + tuple(which)
+        if key not in self._cache:
             t = self.wheels._terms
             r = self.row[:, None]
-            terms = [t[k][r, self.near] for k in ("w2", "zw", "shift")]
-            terms += [t[k][r, self.near] * self.near_ok for k in ("w11", "w31", "w33")]
-            self._cache["near"] = np.stack(terms)                        # (6, Np, K)
-        return self._cache["near"]
+            terms = [t[k][r, self.near] * (self.near_ok if k in ("w11", "w31", "w33") else 1.0)
+                     for k in which]
+            self._cache[key] = np.ascontiguousarray(np.stack(terms, axis=1))     # (Np, len(which), K)
+        return self._cache[key]
+
+    def _columns(self, name, coef, cols) -> np.ndarray:
+        """``coef[:, :, cols]`` as a contiguous array (cached per column set: gathers of rows of a strided view are
+        slow)."""
+        if cols.size == coef.shape[2]:
+            return coef
+        key = (name, tuple(int(c) for c in cols))
+        if key not in self._cache:
+            self._cache[key] = np.ascontiguousarray(coef[:, :, cols])
+        return self._cache[key]
 
     @property
     def size(self) -> int:
@@ -188,12 +199,39 @@ class Panels:
         r = np.asarray(row, np.intp).ravel()
         if self.size == 0 or f.size == 0:
             return np.full(f.size, -1, np.intp)
+        tiling = self._tiling()
+        if tiling is not None:        # every row has the same panels: the index by arithmetic, no search
+            n_per, lo0, width = tiling
+            k = np.clip(np.floor((f - lo0) / width).astype(np.intp), 0, n_per - 1)
+            j = r * n_per + k
+            # the last panel of the row with lo <= f, as the search below finds it (rounding at the ends)
+            up = (k < n_per - 1) & (f >= self.lo[np.minimum(j + 1, self.size - 1)])
+            down = (k > 0) & (f < self.lo[j])
+            j = j + up - down
+            ok = (r >= 0) & (r < self.size // n_per) & (f <= self.hi[j]) & (f >= self.lo[j])
+            return np.where(ok, j, -1)
         big = 2.0 * float(max(np.max(np.abs(self.hi)), np.max(np.abs(f)))) + 10.0
         key = self.row * big + self.lo
         j = np.searchsorted(key, r * big + f, side="right") - 1
         jc = np.clip(j, 0, None)
         ok = (j >= 0) & (self.row[jc] == r) & (f <= self.hi[jc]) & (f >= self.lo[jc])
         return np.where(ok, jc, -1)
+
+    def _tiling(self):
+        """(panels per row, first lo, width) if every row 0..R-1 holds the same equal panels in order, else None."""
+        if "tiling" not in self._cache:
+            out = None
+            n_per = int(np.sum(self.row == self.row[0])) if self.size else 0
+            if n_per and self.size % n_per == 0:
+                rows = self.size // n_per
+                lo, hi = self.lo.reshape(rows, n_per), self.hi.reshape(rows, n_per)
+                width = hi[0] - lo[0]
+                if (np.array_equal(self.row, np.repeat(np.arange(rows), n_per)) and (lo == lo[0]).all()
+                        and (hi == hi[0]).all() and np.allclose(width, width[0], rtol=1e-12, atol=0)
+                        and np.array_equal(lo[0, 1:], hi[0, :-1])):
+                    out = (n_per, float(lo[0, 0]), float(width[0]))
+            self._cache["tiling"] = out
+        return self._cache["tiling"]
 
     def derivative_coef(self, pid) -> np.ndarray:
         """Chebyshev coefficients of the far part's frequency derivatives (dY11, dY31, dY33) [m/(N s Hz)], fitted on
@@ -226,17 +264,46 @@ class Panels:
         return d
 
 
-def _far_values(wheels, row, lo, hi, far, degree, derivative=False):
-    """Chebyshev coefficients (Np, n + 1, 6) of the far sums (or of their derivatives) on the panels."""
+def _far_values(wheels, row, lo, hi, far, degree, derivative=False, chunk=64):
+    """Chebyshev coefficients (Np, n + 1, 6) of the far sums (or of their derivatives) on the panels: Eqs. 1 and 3
+    at the panels' Chebyshev points, the slot constants of each panel's row gathered once per panel (with the far
+    weights folded in) and broadcast over its points."""
     x, T = _chebyshev_points(degree)
     c, h = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    f = (c[:, None] + h[:, None] * x[None, :]).ravel()
-    r = np.repeat(row, x.size)
-    s = _sums(2 * np.pi * f, r, wheels._terms, None, (far, np.repeat(np.arange(row.size), x.size)), _NAMES,
-              derivative)
-    keys = ["d" + k for k in _NAMES] if derivative else list(_NAMES)
-    v = np.stack([part(s[k]) for k in keys for part in (np.real, np.imag)], axis=-1)
-    v = v.reshape(row.size, x.size, 6)
+    t = wheels._terms
+    v = np.empty((row.size, x.size, 6))
+    for s in range(0, row.size, chunk):
+        sl = slice(s, s + chunk)
+        r = row[sl]
+        om = (2 * np.pi * (c[sl, None] + h[sl, None] * x[None, :]))[:, :, None]          # (n, J, 1)
+        w2, zw, sh = (t[k][r][:, None, :] for k in ("w2", "zw", "shift"))                # (n, 1, M)
+        inv = []
+        for sign in (1.0, -1.0):
+            u = om + sign * sh
+            a = w2 - u * u
+            b = zw * u
+            q = 1.0 / (a * a + b * b)
+            inv.append((a * q, -b * q, u))
+        (pr, pi, pu), (mr, mi, mu) = inv
+        if derivative:
+            dp = _inverse_d_derivative(pr, pi, pu, zw)
+            dm = _inverse_d_derivative(mr, mi, mu, zw)
+        # the far weights (n, M, 3) of Y11, Y31, Y33; Eq. 1 (Y11, Y33): i w (1/d+ + 1/d-),
+        # Eq. 3 (Y31): w (1/d+ - 1/d-)
+        w = np.stack([t[k][r] * far[sl] for k in ("w11", "w31", "w33")], axis=-1)
+        ws, wd = np.ascontiguousarray(w[:, :, 0::2]), np.ascontiguousarray(w[:, :, 1:2])
+
+        def contract(xp, xm):            # (re, im) of the sums over the modes, (n, J, 3) in the order of _NAMES
+            s_, d_ = np.matmul(xp + xm, ws), np.matmul(xp - xm, wd)
+            return np.concatenate([s_[..., :1], d_, s_[..., 1:]], axis=-1)
+        re, im = contract(pr, mr), contract(pi, mi)
+        if derivative:
+            dre, dim = contract(dp[0], dm[0]), contract(dp[1], dm[1])
+            val = 2 * np.pi * ((re + 1j * im) + om * (dre + 1j * dim))
+        else:
+            val = om * (re + 1j * im)
+        val[..., 0::2] *= 1j
+        v[sl, :, 0::2], v[sl, :, 1::2] = val.real, val.imag
     coef = np.einsum("kj,pjs->pks", T, v)
     coef[:, 0] *= 0.5
     return x, coef
@@ -328,19 +395,18 @@ def wheel_mobility_panels(panels: Panels, frequency, row, pid, *, pairs=_NAMES, 
     pid = np.asarray(pid, np.intp).ravel()
     names = [k for k in _NAMES if k in pairs]
     which = ["w2", "zw", "shift"] + ["w" + k[1:] for k in names]         # only the weights of the pairs asked for
-    order = ("w2", "zw", "shift", "w11", "w31", "w33")
-    g = panels._near_terms[[order.index(k) for k in which]][:, pid]
-    near = dict(zip(which, g))
+    g = panels._near_terms(tuple(which))[pid]                          # (P, len(which), K)
+    near = {k: g[:, i] for i, k in enumerate(which)}
     out = _sums(2 * np.pi * f, r, near, "given", None, names, derivative)
     lo, hi = panels.lo[pid], panels.hi[pid]
     t = (f - 0.5 * (lo + hi)) / (0.5 * (hi - lo))
     cols = np.concatenate([[2 * _NAMES.index(k), 2 * _NAMES.index(k) + 1] for k in names])
-    sub = slice(cols[0], cols[-1] + 1) if np.array_equal(cols, np.arange(cols[0], cols[-1] + 1)) else cols
-    far = _chebyshev(panels.coef[:, :, sub], pid, t)
+    far = _chebyshev(panels._columns("coef", panels.coef, cols), pid, t)
     for i, k in enumerate(names):
         out[k] = out[k] + (far[:, 2 * i] + 1j * far[:, 2 * i + 1])
     if derivative:
-        dfar = _chebyshev(panels.derivative_coef(pid)[:, :, sub], pid, t)
+        dcoef = panels.derivative_coef(pid)
+        dfar = _chebyshev(dcoef if cols.size == 6 else np.ascontiguousarray(dcoef[:, :, cols]), pid, t)
         for i, k in enumerate(names):
             out["d" + k] = out["d" + k] + (dfar[:, 2 * i] + 1j * dfar[:, 2 * i + 1])
     return out

@@ -55,13 +55,13 @@ import numpy as np
 
 from ..labels import STABLE, wave_label
 from ..physics.assembly import RailTable, total_mobility_rows
-from ..physics.creep import CreepLaw
+from ..physics.creep import _NUMERIC, law_groups
 from ..physics.panel_rows import Panels, build_panels
 from ..physics.wheel import WAVES as WHEEL_WAVES
 from ..physics.wheel import WheelRows, wheel_contributions_rows
 from ..physics.wheel import _rows_inverse_d as _inverse_d_rows
 from . import ratio
-from .features import OFFSETS, attribution_choice, golden_minimise
+from .features import OFFSETS, attribution_choice, golden_brent_minimise
 
 __all__ = ["KernelOptions", "fast_charts", "creep_factor_rows"]
 
@@ -125,12 +125,9 @@ class KernelOptions:
 
 
 # ----------------------------------------------------------------------------------------------- creep factors
-_NUMERIC = ("mu0", "k_a", "k_s", "shear_modulus", "a", "b", "wheel_load", "c11", "speed", "A", "B")
-
-
 def creep_factor_rows(laws, creepage) -> tuple[np.ndarray, np.ndarray]:
     """The creep factors (g, mu) of Eq. 11 of many creep laws at once (``loopgain.creep_factors`` per row), laws
-    with the same friction law evaluated together with array-valued fields.
+    with the same friction law evaluated together with array-valued fields (:func:`workbench.physics.creep.law_groups`).
 
     Parameters
     ----------
@@ -147,13 +144,8 @@ def creep_factor_rows(laws, creepage) -> tuple[np.ndarray, np.ndarray]:
     lam = np.atleast_1d(np.asarray(creepage, float))
     g = np.empty((len(laws), lam.size))
     mu = np.empty_like(g)
-    groups: dict = {}
-    for r, law in enumerate(laws):
-        groups.setdefault((law.friction, tuple(law.kraft_weights), tuple(law.kraft_velocities)), []).append(r)
-    for (friction, kw, kv), rows in groups.items():
-        rows = np.asarray(rows)
-        fields = {k: np.array([float(getattr(laws[r], k)) for r in rows])[:, None] for k in _NUMERIC}
-        law = CreepLaw(friction=friction, kraft_weights=kw, kraft_velocities=kv, **fields)
+    for rows, group in law_groups(laws):
+        law = group.replace(**{k: np.asarray(getattr(group, k))[:, None] for k in _NUMERIC})
         g[rows] = np.broadcast_to(law.g(lam[None, :], law.wheel_load), (rows.size, lam.size))
         mu[rows] = np.broadcast_to(law.mu1(lam[None, :]) + np.asarray(law.wheel_load) / law.speed * 0.0,
                                    (rows.size, lam.size))
@@ -212,13 +204,25 @@ def _waves(wheels: WheelRows, f_min, f_max):
     return row[order], mode[order], wave[order], f[order], bw[row, mode][order]
 
 
-def _circle_max(z1, z2, z3):
-    """Largest real part on the circle through three complex points (inf if they are collinear)."""
-    w = (z3 - z1) / (z2 - z1)
+def _circle_max_rows(A, B, g, mu):
+    """The largest real part on the circle through ``H_k = A_k g + B_k mu`` (k = 1, 2, 3) and at those points, for
+    every (point, creepage), in real arithmetic: A, B (n, 3) complex at the three frequencies, g, mu (n, C).  With
+    ``p = H2 - H1``, ``q = H3 - H1`` the centre is ``H1 + c``, ``c = (|p|^2 q - |q|^2 p) / (2 i Im(conj(p) q))``
+    (the circumcentre), so the largest real part is ``Re H1 + Re c + |c|`` (inf where the points are collinear)."""
+    def lin(a, b):
+        return a[:, None] * g + b[:, None] * mu
+    re1, re2, re3 = (lin(A[:, k].real, B[:, k].real) for k in range(3))
+    dA2, dB2, dA3, dB3 = A[:, 1] - A[:, 0], B[:, 1] - B[:, 0], A[:, 2] - A[:, 0], B[:, 2] - B[:, 0]
+    px, py = lin(dA2.real, dB2.real), lin(dA2.imag, dB2.imag)
+    qx, qy = lin(dA3.real, dB3.real), lin(dA3.imag, dB3.imag)
+    p2, q2 = px * px + py * py, qx * qx + qy * qy
     with np.errstate(divide="ignore", invalid="ignore"):
-        c = (z2 - z1) * (w - np.abs(w) ** 2) / (2j * w.imag) + z1
-        out = c.real + np.abs(z1 - c)
-    return np.where(np.isfinite(out), out, np.inf)
+        d = 2.0 * (px * qy - py * qx)
+        cx = (p2 * qy - q2 * py) / d
+        cy = (q2 * px - p2 * qx) / d
+        out = re1 + cx + np.hypot(cx, cy)
+    out = np.where(np.isfinite(out), out, np.inf)
+    return np.maximum(np.maximum(out, re1), np.maximum(re2, re3))
 
 
 def _live(block: _Block, wrow, wmode, wf, wbw, cells, minima, opt: KernelOptions):
@@ -237,9 +241,7 @@ def _live(block: _Block, wrow, wmode, wf, wbw, cells, minima, opt: KernelOptions
 
     def circle_max(A, B, row):
         A, B = A.reshape(-1, 3), B.reshape(-1, 3)
-        H = A[:, None, :] * block.g[row][:, cs, None] + B[:, None, :] * block.mu[row][:, cs, None]
-        best = np.maximum(_circle_max(H[..., 0], H[..., 1], H[..., 2]), H.real.max(axis=-1))
-        return best.max(axis=1)
+        return _circle_max_rows(A, B, block.g[row][:, cs], block.mu[row][:, cs]).max(axis=1)
     s_wave = circle_max(A[:pts.size], B[:pts.size], wrow)
     s_cell = np.full(crow.size, -np.inf)
     s_cell[mcell] = circle_max(A[pts.size:], B[pts.size:], mrow)
@@ -274,8 +276,8 @@ def _minima(block: _Block, crow, lo, hi, tol):
     idx = np.flatnonzero(keep)
     if idx.size == 0:
         return np.array([], int), np.array([]), np.array([], int)
-    x, _ = golden_minimise(lambda f, k: np.abs(block.mobility(f, crow[idx[k]], pairs=("Y33",))["Y33"]),
-                           lo[idx], hi[idx], tol)
+    x, _ = golden_brent_minimise(lambda f, k: np.abs(block.mobility(f, crow[idx[k]], pairs=("Y33",))["Y33"]),
+                                 lo[idx], hi[idx], tol)
     inner = (x - lo[idx] > 2 * tol) & (hi[idx] - x > 2 * tol)
     return crow[idx[inner]], x[inner], idx[inner]
 
@@ -508,7 +510,7 @@ def _block_charts(block: _Block, labels, n, band, f_max, opt: KernelOptions) -> 
     A, B = block.ab(f, prow)
     br = ratio.grid_brackets(A, B, block.g, block.mu, screen=opt.screen, segment=seg, group=win[0])
     hp = ratio.hidden_pairs(f, A, B, block.g, block.mu, lambda x, j: block.ab(x, prow[j]), opt.screen,
-                            segment=seg, group=win[0])
+                            segment=seg, group=win[0], minimise=golden_brent_minimise)
     i = br["i"]
     c = np.concatenate([br["c"], hp["c"]])
     row = np.concatenate([br["group"], hp["group"]])
