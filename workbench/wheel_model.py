@@ -1,10 +1,26 @@
 """The default wheel modal model of wheel type A (916 mm), built by the project's own axisymmetric FE.
 
-:func:`build_wheel_modes` = FE solve (``workbench.wheelfe``, n = 0..10, modes to 6.5 kHz, clamped at the bore, the
-contact point 105 mm from the back of flange) + the paper's rules (Sec. 4.2): measured damping of Table 2 for n >= 2
-(matched by label), Eq. 12 for n = 0 and 1, (1,R) damping 1, (0,0) at the first radial FRF peak, and the (0,C)
-wheelset-torsion mode.  These rules are what this module adds to the FE; the FE itself (also of a user's drawn
-cross-section, ``workbench.wheelfe.outline``) is ``workbench.wheelfe``'s.
+Two FE models (``fe=``, ``FE_MODELS``; the default ``DEFAULT_FE``):
+
+* ``"wheelset"``: the second-generation model, the axisymmetric FE of the whole wheelset (axle + both wheels,
+  free-free; ``workbench.wheelfe.wheelset_model.fe_modal_model``) with the updated geometry and Young's modulus of
+  ``data/wheel/wheelset_update.json`` (:func:`default_update`).  The Table 2 modes are the FE modes the updating
+  identified (its receptance rule at the start, tracked by MAC of the shapes: rule "given" of
+  ``wheelfe.families.table2_assignment``); the measured frequency is used for them as below, the damping follows the
+  same Sec. 4.2 rules.  The (0,C) torsion is the FE's own mode (antisymmetric n = 0: the wheels in anti-phase on the
+  axle): its frequency is the measured 111.3 Hz like every matched mode (the FE's is in the attrs,
+  ``mode_0C_fe_frequency``), its modal mass at the contact comes from the FE shape (``mode_0C_mass``; the axle's
+  inertia included, so it lies between ``2 J / R^2`` and ``(2 J + J_axle) / R^2``).  The FE modes with a clear
+  contact peak that Table 2 does not report ("unobserved", ``wheelfe.families.unobserved_modes``) are included,
+  down-weighted or excluded (``unobserved=``; recorded in the attrs).  The diameter sweep is the wheelset's
+  (``wheelfe.wheelset_sweep.cached_wheelset_sweep``, (0,C) a FE mode like the others).
+* ``"wheel"``: the first-generation model, the single wheel clamped at the bore (below).
+
+Clamped wheel: :func:`build_wheel_modes` with ``fe="wheel"`` = FE solve (``workbench.wheelfe``, n = 0..10, modes to
+6.5 kHz, clamped at the bore, the contact point 105 mm from the back of flange) + the paper's rules (Sec. 4.2):
+measured damping of Table 2 for n >= 2 (matched by label), Eq. 12 for n = 0 and 1, (1,R) damping 1, (0,0) at the
+first radial FRF peak, and the (0,C) wheelset-torsion mode. These rules are what this module adds to the FE; the FE
+itself (also of a user's drawn cross-section, ``workbench.wheelfe.outline``) is ``workbench.wheelfe``'s.
 
 Frequencies (``frequencies=``):
 
@@ -35,6 +51,7 @@ geometry and applies the same rules.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,13 +66,24 @@ from .wheelfe import WheelGeometry, wheel_modal_model
 from .wheelfe.outline import DEFAULT_OUTLINE_ELEMENT_SIZE, outline_fe_model
 from .wheelfe.sweep import D_MAX, D_MIN, cached_sweep
 from .wheelfe.sweep import dfdD_table as fe_dfdD_table
+from .wheelfe.wheelset import WheelsetGeometry
+from .wheelfe.wheelset_model import UNOBSERVED_OPTIONS, fe_modal_model
+from .wheelfe.wheelset_sweep import cached_wheelset_sweep
+from .wheelfe.wheelset_update import WheelsetUpdate, load_update
 
 __all__ = ["build_wheel_modes", "wheel_modes_at", "SweepModes", "sweep_modes", "dfdD_table", "comment_for",
-           "resolve_modal_test", "FREQUENCY_SOURCES", "TORSION_FREQUENCY", "DEFAULT_PATH", "MODAL_TEST"]
+           "resolve_modal_test", "default_update", "default_sweep", "FREQUENCY_SOURCES", "FE_MODELS", "DEFAULT_FE",
+           "DEFAULT_UNOBSERVED", "TORSION_FREQUENCY", "DEFAULT_PATH", "MODAL_TEST", "WHEELSET_UPDATE"]
 
 DEFAULT_PATH = datasets.path("wheel/wheel_modes_type_A_916mm.csv")   # shipped data, hash-checked
 MODAL_TEST = datasets.path("paper/modal_test_type_A.csv")
+WHEELSET_UPDATE = datasets.path("wheel/wheelset_update.json")   # the updated wheelset geometry (shipped)
 FREQUENCY_SOURCES = ("measured", "fe", "paper_fe")
+#: The FE behind the modal model: the updated wheelset (default) or the first-generation clamped wheel.
+FE_MODELS = ("wheelset", "wheel")
+DEFAULT_FE = "wheel"
+#: What the default model does with the FE modes the modal test did not report (``wheelset_model``).
+DEFAULT_UNOBSERVED = "include"
 #: The (0,C) wheelset torsion [Hz] (Table 2 measured; data/paper/wheel.toml [special_modes]).
 TORSION_FREQUENCY = float(paper.get("wheel.special_modes.mode_0C_frequency"))
 _FIRST_RADIAL_PEAK = float(paper.get("wheel.special_modes.mode_00_frequency"))   # Hz, (0,0) of Sec. 4.2
@@ -80,31 +108,69 @@ def resolve_modal_test(modal_test=None) -> xr.Dataset:
     return paper.modal_test() if modal_test is None else load_modal_test(modal_test)
 
 
+@functools.lru_cache(maxsize=1)
+def _shipped_update() -> WheelsetUpdate:
+    return load_update(WHEELSET_UPDATE)
+
+
+def default_update(update=None) -> WheelsetUpdate:
+    """The wheelset updating result behind the default modal model (``data/wheel/wheelset_update.json``).
+
+    Parameters
+    ----------
+    update : str, Path or WheelsetUpdate, optional
+        Another updating result (``wheelfe.wheelset_update.save_update`` JSON or the object); None: the shipped one.
+
+    Returns
+    -------
+    WheelsetUpdate
+        Its geometry, material and per-mode table (``fe_final``: the FE frequency of each Table 2 mode).
+    """
+    if update is None:
+        return _shipped_update()
+    return update if isinstance(update, WheelsetUpdate) else load_update(update)
+
+
+def _resolve_fe(fe, geometry, outline) -> str:
+    if fe is None:
+        wheel_only = outline is not None or (geometry is not None and not isinstance(geometry, WheelsetGeometry))
+        fe = "wheel" if wheel_only else DEFAULT_FE
+    if fe not in FE_MODELS:
+        raise ModelError("fe", f"one of {FE_MODELS}, got {fe!r}")
+    if fe == "wheelset" and outline is not None:
+        raise ModelError("outline", "a drawn outline is meshed as the clamped wheel: use fe='wheel'")
+    return fe
+
+
 def build_wheel_modes(frequencies: str = "measured", mode_0C_mass: float | None = None, modal_test=None,
                       refine: int = 1, geometry=None, outline=None, contact=None,
                       element_size: float = DEFAULT_OUTLINE_ELEMENT_SIZE, rim_radius: float | None = None,
-                      web_line=None) -> xr.Dataset:
+                      web_line=None, fe: str | None = None, unobserved: str = DEFAULT_UNOBSERVED,
+                      update=None) -> xr.Dataset:
     """The wheel modal model of wheel type A from the FE and the paper's rules (module doc).
 
-    Default: the parametric ``geometry`` (``WheelGeometry()``) on the mapped mesh (``refine``).  With ``outline``
-    the user's drawing is meshed instead (``workbench.wheelfe.outline.outline_fe_model``) and the same Sec. 4.2
-    rules follow; the outline's source and sha256 are recorded in the attrs (``outline_source``,
-    ``outline_sha256``).
+    Default (``fe="wheelset"``): the updated wheelset FE (``default_update()``; module doc).  ``fe="wheel"``: the
+    first-generation clamped wheel, the parametric ``geometry`` (``WheelGeometry()``) on the mapped mesh
+    (``refine``), or with ``outline`` the user's drawing (``workbench.wheelfe.outline.outline_fe_model``; its source
+    and sha256 in the attrs, ``outline_source``, ``outline_sha256``); the same Sec. 4.2 rules follow.  ``fe=None``
+    picks "wheel" when an outline or a ``WheelGeometry`` is given, else the default.
 
     Parameters
     ----------
     frequencies : str
         ``measured``, ``fe`` or ``paper_fe`` (module doc).
     mode_0C_mass : float, optional
-        Modal mass [kg] of the (0,C) wheelset torsion; default ``2 J / R^2`` from the FE mesh.
+        Modal mass [kg] of the (0,C) wheelset torsion; default: the wheelset FE's modal mass at the contact
+        (``fe="wheelset"``) or ``2 J / R^2`` from the wheel mesh (``fe="wheel"``).
     modal_test : str, Path or xarray.Dataset, optional
         The modal test (default Table 2, :func:`resolve_modal_test`).
     refine : int
-        Refinement of the parametric mapped mesh.
-    geometry : WheelGeometry, optional
-        The parametric wheel (default ``WheelGeometry()``).
+        Refinement of the FE mesh.
+    geometry : WheelGeometry or WheelsetGeometry, optional
+        ``fe="wheel"``: the parametric wheel (default ``WheelGeometry()``); ``fe="wheelset"``: a wheelset (default
+        the updating's; the Table 2 assignment is then the receptance rule instead of the updating's tracked modes).
     outline : str, Path or xarray.Dataset, optional
-        A cross-section outline (``workbench.io.load_outline``) to mesh instead.
+        A cross-section outline (``workbench.io.load_outline``) to mesh instead (``fe="wheel"``).
     contact : tuple of float, optional
         With ``outline``: the contact point (r, z) [m] (required).
     element_size : float
@@ -113,13 +179,116 @@ def build_wheel_modes(frequencies: str = "measured", mode_0C_mass: float | None 
         With ``outline``: radius [m] where the rim begins.
     web_line : array_like, optional
         With ``outline``: web centre polyline (K, 2) [r, z] in m.
+    fe : {"wheelset", "wheel"}, optional
+        The FE behind the model (``FE_MODELS``; None: see above).
+    unobserved : {"include", "downweight", "exclude"}
+        ``fe="wheelset"``: the FE modes the modal test did not report (``wheelfe.wheelset_model``).
+    update : str, Path or WheelsetUpdate, optional
+        ``fe="wheelset"``: the updating result (default ``data/wheel/wheelset_update.json``).
 
     Returns
     -------
     xarray.Dataset
         The ``load_wheel_modes`` schema plus ``frequency_fe`` [Hz], ``frequency_source``, ``damping_rule``,
-        ``ambiguous``; attrs ``polar_inertia`` [kg m^2], ``contact_radius`` [m], ``mode_0C_mass`` [kg], ...
+        ``ambiguous``; attrs ``fe``, ``polar_inertia`` [kg m^2], ``contact_radius`` [m], ``mode_0C_mass`` [kg], ...
     """
+    fe = _resolve_fe(fe, geometry, outline)
+    if fe == "wheelset":
+        return _wheelset_modes(frequencies, mode_0C_mass, modal_test, refine, geometry, unobserved, update)
+    return _clamped_wheel_modes(frequencies, mode_0C_mass, modal_test, refine, geometry, outline, contact,
+                                element_size, rim_radius, web_line)
+
+
+def _wheelset_modes(frequencies, mode_0C_mass, modal_test, refine, geometry, unobserved, update) -> xr.Dataset:
+    """The default modal model from the updated wheelset FE (module doc)."""
+    if frequencies not in FREQUENCY_SOURCES:
+        raise ModelError("frequencies", f"one of {FREQUENCY_SOURCES}, got {frequencies!r}")
+    if unobserved not in UNOBSERVED_OPTIONS:
+        raise ModelError("unobserved", f"one of {UNOBSERVED_OPTIONS}, got {unobserved!r}")
+    if mode_0C_mass is not None and not float(mode_0C_mass) > 0:
+        raise ModelError("mode_0C_mass", f"must be > 0 kg, got {mode_0C_mass!r}")
+    upd = default_update(update)
+    test = resolve_modal_test(modal_test)
+    if geometry is None:
+        g, rule, given = upd.geometry, "given", upd.table["fe_final"].to_dict()
+    else:
+        g, rule, given = geometry, "receptance", None
+    fe = fe_modal_model(g, upd.material, refine=refine, rule=rule, fe_frequencies=given, unobserved=unobserved,
+                        modal_test=test)
+    labels = [str(x) for x in fe["mode"].values]
+    table2 = [str(x) for x in fe["table2"].values]
+    f_fe = fe["frequency"].values.astype(float)
+    tlabels = [str(x) for x in test["mode"].values]
+    matched = [t != "" and t in tlabels for t in table2]
+    if frequencies == "fe":
+        f_used = f_fe.copy()
+        source = ["FE (wheelset)"] * len(labels)
+    else:
+        column = "frequency_measured" if frequencies == "measured" else "frequency_fe"
+        f_used = np.array([float(test[column].sel(mode=t)) if ok else f for t, ok, f in zip(table2, matched, f_fe)])
+        what = "Table 2 measured" if frequencies == "measured" else "Table 2 paper FE"
+        source = [f"{what} (matched by shape, rule {rule})" if ok else "FE (wheelset)" for ok in matched]
+    source = [f"Sec. 4.2: first radial FRF peak ({_FIRST_RADIAL_PEAK:g} Hz)" if lab == "(0,0)" else x
+              for lab, x in zip(labels, source)]
+    mass = fe["modal_mass"].values.astype(float).copy()
+    if "(0,C)" not in labels:
+        raise ModelError("geometry", "the wheelset FE has no (0,C) torsion mode")
+    t = labels.index("(0,C)")
+    mass_0C_fe = float(mass[t])
+    if mode_0C_mass is not None:
+        mass[t] = float(mode_0C_mass)
+    source[t] = (source[t] + "; wheelset torsion") if frequencies != "fe" else "FE (wheelset torsion)"
+
+    def col(values, attrs):
+        return ("mode", np.asarray(values), attrs)
+
+    ds = xr.Dataset(
+        {"frequency": col(f_used, {"units": "Hz", "long_name": "natural frequency of the stationary wheelset"}),
+         "frequency_fe": col(f_fe, {"units": "Hz", "long_name": "natural frequency of our FE model (updated "
+                                                                "wheelset, free-free)"}),
+         "frequency_source": col(source, {}),
+         "damping_ratio": col(np.full(len(labels), np.nan), {"units": "1"}),
+         "modal_mass": col(mass, {"units": "kg"}),
+         "psi": (("mode", "direction"), fe["psi"].transpose("mode", "direction").values, {"units": "1"}),
+         "ambiguous": col(fe["ambiguous"].values.astype(str), {})},
+        coords={"mode": labels, "direction": [1, 2, 3], "n": ("mode", fe["n"].values.astype(int)),
+                "family": ("mode", fe["family"].values.astype(str)), "m": ("mode", fe["m"].values.astype(int)),
+                "fe_label": ("mode", fe["fe_label"].values.astype(str)),
+                "table2": ("mode", np.asarray(table2)), "symmetry": ("mode", fe["symmetry"].values.astype(str)),
+                "unobserved": ("mode", fe["unobserved"].values.astype(bool))})
+    ds = with_paper_rules(ds, modal_test=test)
+    ds["damping_ratio"].attrs.update(units="1", long_name="modal damping ratio (paper Sec. 4.2 rules)")
+    ds = ds.reset_coords("damping_rule")
+    ds = ds.sortby("frequency")
+    a = fe.attrs
+    if unobserved == "exclude":  # the rows are gone: the FE classifier's names of what was dropped
+        unobserved_names = f"{a['unobserved_modes']} (FE classifier labels; excluded)"
+    else:
+        unobserved_names = "; ".join(str(k) for k, u in zip(ds["mode"].values, ds["unobserved"].values) if u)
+    ds.attrs.update(
+        title="wheel modal model of wheel type A (916 mm) from the workbench's updated wheelset FE",
+        fe="wheelset", frequencies=frequencies, polar_inertia=float(a["polar_inertia"]),
+        contact_radius=float(a["contact_r"]), mode_0C_mass=float(mass[t]), mode_0C_mass_fe=mass_0C_fe,
+        mode_0C_fe_frequency=float(a["mode_0C_frequency_fe"]),
+        mode_0C_2J_over_R2=2.0 * float(a["polar_inertia"]) / float(a["contact_r"]) ** 2,
+        fe_mass=float(a["mass"]), wheelset_mass=float(a["wheelset_mass"]),
+        axle_polar_inertia=float(a["axle_polar_inertia"]),
+        table2_rule=str(a["table2_rule"]), unobserved_option=str(a["unobserved_option"]),
+        unobserved_weight=float(a["unobserved_weight"]), unobserved_modes=unobserved_names,
+        unobserved_rule=str(a["unobserved_rule"]), update_rms_pct=float(upd.rms_final),
+        update_max_pct=float(upd.max_final), update_rule=str(upd.rule),
+        element_size=float(a["element_size"]), boundary_condition=str(a["boundary_condition"]),
+        convention=str(a.get("convention", "")),
+        **{k: float(v) for k, v in a.items() if k.startswith(("geometry_", "material_"))})
+    if update is None and geometry is None:
+        ds.attrs["update_source"] = "wheel/wheelset_update.json"
+        ds.attrs["update_sha256"] = datasets.sha256(WHEELSET_UPDATE)
+    return ds
+
+
+def _clamped_wheel_modes(frequencies, mode_0C_mass, modal_test, refine, geometry, outline, contact, element_size,
+                         rim_radius, web_line) -> xr.Dataset:
+    """The first-generation model: the clamped single wheel + the hand-made (0,C) torsion (module doc)."""
     if frequencies not in FREQUENCY_SOURCES:
         raise ModelError("frequencies", f"one of {FREQUENCY_SOURCES}, got {frequencies!r}")
     if outline is None:
@@ -182,8 +351,8 @@ def build_wheel_modes(frequencies: str = "measured", mode_0C_mass: float | None 
     ds = ds.reset_coords("damping_rule")
     ds = ds.sortby("frequency")
     ds.attrs.update(
-        title="wheel modal model of wheel type A (916 mm) from the workbench's axisymmetric FE",
-        frequencies=frequencies, polar_inertia=J, contact_radius=radius, mode_0C_mass=torsion_mass,
+        title="wheel modal model of wheel type A (916 mm) from the workbench's axisymmetric FE (clamped wheel)",
+        fe="wheel", frequencies=frequencies, polar_inertia=J, contact_radius=radius, mode_0C_mass=torsion_mass,
         mode_0C_clamped_fe_frequency=clamped_0C, fe_mass=float(fe.attrs["mass"]),
         convention=str(fe.attrs.get("convention", "")))
     if outline is not None:
@@ -218,11 +387,36 @@ def comment_for(ds: xr.Dataset) -> str:
             f"{a['outline_contact_requested_r'] * 1e3:g},{a['outline_contact_requested_z'] * 1e3:g} "
             f"--element-size {a['outline_element_size'] * 1e3:g} --frequencies {a['frequencies']} --out FILE",
         ]
+    elif ds.attrs.get("fe") == "wheelset":
+        a = ds.attrs
+        unob = "" if a["unobserved_option"] == DEFAULT_UNOBSERVED else f" --unobserved {a['unobserved_option']}"
+        return "\n".join([
+            "Wheel modal model of wheel type A, 916 mm: produced by the workbench's axisymmetric harmonic FE of the",
+            "whole wheelset (workbench.wheelfe.wheelset_model: axle + both wheels, free-free, element "
+            f"{a['element_size'] * 1e3:g} mm, n = 0..10, modes to 6.5 kHz)",
+            f"with the updated geometry of {a.get('update_source', 'a wheelset updating')} (sha256 "
+            f"{a.get('update_sha256', '-')[:16]}...; 13 geometry parameters + E,",
+            f"RMS {a['update_rms_pct']:.2f} %, max {a['update_max_pct']:.2f} % over the 23 Table 2 modes) and the "
+            "paper's Sec. 4.2 rules.",
+            f"Regenerate: workbench wheel-modes --frequencies {a['frequencies']}{unob} --out FILE",
+            f"frequencies: {a['frequencies']} where a FE mode is matched to Table 2 by shape (rule {a['table2_rule']}: "
+            f"the updating's {a['update_rule']}-rule modes, tracked by MAC); damping: Table 2 / Eq. 12 / (1,R)=1;",
+            f"(0,C): wheelset torsion of the FE ({a['mode_0C_fe_frequency']:.2f} Hz; used at {TORSION_FREQUENCY:g} "
+            f"Hz measured), modal mass at the contact from the FE shape {a['mode_0C_mass']:.4g} kg "
+            f"(2J/R^2 = {a['mode_0C_2J_over_R2']:.4g} kg); (0,0) at {_FIRST_RADIAL_PEAK:g} Hz.",
+            f"unobserved (FE modes with a clear contact peak that Table 2 does not report): {a['unobserved_option']}"
+            f" ({a['unobserved_modes']}).",
+            "psi: contact-point amplitudes for the modal mass (doublets: psi2, psi3 cosine partner, psi1 sine "
+            "partner);",
+            "directions 1 = longitudinal/circumferential, 2 = lateral/axial, 3 = vertical/radial "
+            "(workbench.physics.wheel).",
+        ])
     else:
         head = [
             "Wheel modal model of wheel type A, 916 mm: produced by the workbench's axisymmetric harmonic FE",
-            "(workbench.wheelfe, default WheelGeometry, n = 0..10, modes to 6.5 kHz) with the paper's Sec. 4.2 rules.",
-            f"Regenerate: workbench wheel-modes --frequencies {ds.attrs['frequencies']} --out FILE",
+            "(workbench.wheelfe, default WheelGeometry, clamped at the bore, n = 0..10, modes to 6.5 kHz) with the "
+            "paper's Sec. 4.2 rules.",
+            f"Regenerate: workbench wheel-modes --fe wheel --frequencies {ds.attrs['frequencies']} --out FILE",
         ]
     return "\n".join([
         *head,
@@ -252,12 +446,82 @@ _BASE_CACHE: dict = {}
 def _base_model(frequencies: str, geometry) -> xr.Dataset:
     key = (frequencies, geometry)
     if key not in _BASE_CACHE:
-        _BASE_CACHE[key] = build_wheel_modes(frequencies=frequencies, geometry=geometry)
+        _BASE_CACHE[key] = build_wheel_modes(frequencies=frequencies, geometry=geometry, fe="wheel")
     return _BASE_CACHE[key]
 
 
+def _sweep_fe(sweep: xr.Dataset) -> str:
+    """Which FE a diameter sweep is of: "wheelset" (``wheelset_sweep``) or "wheel" (``sweep``, the clamped wheel)."""
+    return str(sweep.attrs.get("fe", "wheel"))
+
+
+def default_sweep(fe: str | None = None) -> xr.Dataset:
+    """The cached FE diameter sweep (916 -> 870 mm) behind the modal model of ``fe``.
+
+    Parameters
+    ----------
+    fe : {"wheelset", "wheel"}, optional
+        ``wheelset``: the updated wheelset (``wheelfe.wheelset_sweep.cached_wheelset_sweep`` of
+        :func:`default_update`'s geometry and material); ``wheel``: the clamped default wheel
+        (``wheelfe.sweep.cached_sweep``); None: ``DEFAULT_FE``.
+
+    Returns
+    -------
+    xarray.Dataset
+        The sweep (shared: ``.copy()`` before modifying).
+    """
+    fe = fe or DEFAULT_FE
+    if fe not in FE_MODELS:
+        raise ModelError("fe", f"one of {FE_MODELS}, got {fe!r}")
+    if fe == "wheel":
+        return cached_sweep()
+    upd = default_update()
+    return cached_wheelset_sweep(upd.geometry, upd.material)
+
+
+def _wheelset_base(frequencies: str, sweep: xr.Dataset, unobserved: str) -> xr.Dataset:
+    """The 916 mm wheelset model a wheelset sweep belongs to (the default update's geometry only)."""
+    g = default_update().geometry
+    mine = {f"wheel_{k}": float(v) for k, v in g.wheel.to_dict().items()}
+    mine.update({f"axle_{k}": float(v) for k, v in g.axle.to_dict().items()})
+    if any(abs(float(sweep.attrs.get(k, np.nan)) - v) > 1e-12 for k, v in mine.items()):
+        raise ModelError("sweep", "a wheelset sweep of another geometry than the default updating's "
+                                  "(data/wheel/wheelset_update.json)")
+    key = (frequencies, "wheelset", unobserved)
+    if key not in _BASE_CACHE:
+        _BASE_CACHE[key] = build_wheel_modes(frequencies=frequencies, fe="wheelset", unobserved=unobserved)
+    return _BASE_CACHE[key]
+
+
+def _wheelset_at(D: float, frequencies, sweep, mode_0C_mass, unobserved) -> xr.Dataset:
+    """``wheel_modes_at`` of a wheelset sweep: the :class:`SweepModes` numbers as a Dataset."""
+    sm = sweep_modes(frequencies, sweep=sweep, mode_0C_mass=mode_0C_mass, unobserved=unobserved)
+    base = _wheelset_base(frequencies, sweep, unobserved)
+    v = sm.at([D])
+    ia, ib, w = (x[0] for x in sm.weights([D]))
+    near = int(ia if w <= 0.5 else ib)
+    out = base.sel(mode=list(sm.labels)).copy(deep=True)
+    for name in ("frequency", "frequency_fe", "modal_mass"):
+        out[name] = ("mode", v[name][0], base[name].attrs)
+    out["psi"] = (("mode", "direction"), v["psi"][0], base["psi"].attrs)
+    sw_labels = [str(x) for x in sweep["mode"].values]
+    cols = [sw_labels.index(x) for x in out["fe_label"].values]
+    out["ambiguous"] = ("mode", sweep["ambiguous"].values[near, cols].astype(bool).astype(str), base["ambiguous"].attrs)
+    out = out.sortby("frequency")
+    out.attrs.update(
+        title=f"wheel modal model of wheel type A at {D * 1e3:.1f} mm (worn from 916 mm) from the updated "
+              "wheelset FE diameter sweep",
+        diameter=D, polar_inertia=float(v["polar_inertia"][0]), contact_radius=float(v["contact_radius"][0]),
+        mode_0C_mass=float(v["modal_mass"][0][sm.torsion]),
+        interpolation=f"linear between sweep nodes {sm.nodes[ia]:.4f} m and {sm.nodes[ib]:.4f} m, weight {w:.4f}",
+        frequency_rule="f(D) = f_916 + f_FE(D) - f_FE(916), (0,C) included (see workbench.wheel_model.wheel_modes_at)",
+        wear_model=str(sweep.attrs.get("wear_model", "")))
+    return out
+
+
 def wheel_modes_at(diameter: float, frequencies: str = "measured", sweep: xr.Dataset | None = None,
-                   mode_0C_mass: float | None = None) -> xr.Dataset:
+                   mode_0C_mass: float | None = None, fe: str | None = None,
+                   unobserved: str = DEFAULT_UNOBSERVED) -> xr.Dataset:
     """The wheel modal model of wheel type A at a worn tread diameter, from the cached FE diameter sweep.
 
     Same schema and the same mode labels as ``build_wheel_modes`` (the 916 mm model): every mode keeps its 916 mm
@@ -289,9 +553,14 @@ def wheel_modes_at(diameter: float, frequencies: str = "measured", sweep: xr.Dat
     frequencies : str
         ``measured``, ``fe`` or ``paper_fe`` (:func:`build_wheel_modes`).
     sweep : xarray.Dataset, optional
-        The FE diameter sweep (default: the cached sweep of the default geometry).
+        The FE diameter sweep (default :func:`default_sweep` of ``fe``).
     mode_0C_mass : float, optional
-        Modal mass [kg] of the (0,C) torsion (default ``2 J(D) / R(D)^2``).
+        Modal mass [kg] of the (0,C) torsion (default: the wheelset FE's at each diameter, or ``2 J(D) / R(D)^2``
+        for the clamped wheel).
+    fe : {"wheelset", "wheel"}, optional
+        The FE of the default sweep (``DEFAULT_FE``); ignored when ``sweep`` is given (its attrs say).
+    unobserved : {"include", "downweight", "exclude"}
+        Wheelset sweeps: the unobserved-mode option of the 916 mm model (:func:`build_wheel_modes`).
 
     Returns
     -------
@@ -308,10 +577,12 @@ def wheel_modes_at(diameter: float, frequencies: str = "measured", sweep: xr.Dat
                                      "(paper Sec. 5.1)")
     if frequencies not in FREQUENCY_SOURCES:
         raise ModelError("frequencies", f"one of {FREQUENCY_SOURCES}, got {frequencies!r}")
-    sweep = cached_sweep() if sweep is None else sweep
+    sweep = default_sweep(fe or DEFAULT_FE) if sweep is None else sweep
     d_nodes = sweep["diameter"].values.astype(float)
     if not (d_nodes.min() - tol <= D <= d_nodes.max() + tol):
         raise ModelError("diameter", f"{D!r} m is outside the sweep's range [{d_nodes.min()}, {d_nodes.max()}] m")
+    if _sweep_fe(sweep) == "wheelset":
+        return _wheelset_at(D, frequencies, sweep, mode_0C_mass, unobserved)
     geometry = _sweep_geometry(sweep)
     if abs(d_nodes[0] - geometry.diameter) > 1e-12:
         raise ModelError("sweep", "the sweep's first diameter must be the geometry's (unworn) diameter")
@@ -428,7 +699,11 @@ class SweepModes:
     torsion : int
         Index of the (0,C) wheelset torsion in ``labels``.
     mode_0C_mass : float or None
-        Fixed (0,C) modal mass [kg] (None: ``2 J(D) / R(D)^2``).
+        Fixed (0,C) modal mass [kg] (None: the FE's, see ``torsion_fe``).
+    torsion_fe : bool
+        True (wheelset sweeps): the (0,C) torsion is a FE mode of the sweep like the others (frequency shifted by
+        the FE change, modal mass and psi from the FE at D); False (clamped wheel): the single-degree-of-freedom
+        torsion, ``f_0C(916) sqrt(J(916) / J(D))`` and modal mass ``2 J(D) / R(D)^2``.
     """
 
     labels: tuple
@@ -439,6 +714,7 @@ class SweepModes:
     sweep: dict
     torsion: int
     mode_0C_mass: float | None = None
+    torsion_fe: bool = False
 
     def weights(self, diameter):
         """The bracketing sweep nodes and the interpolation weight of each diameter (as :func:`wheel_modes_at`).
@@ -505,12 +781,16 @@ class SweepModes:
         J = lin(sw["polar_inertia"][ia], sw["polar_inertia"][ib])
         R = lin(sw["contact_r"][ia], sw["contact_r"][ib])
         t = self.torsion
-        mass[:, t] = 2.0 * J / R**2 if self.mode_0C_mass is None else float(self.mode_0C_mass)
-        freq[:, t] = self.base["frequency_0C"] * np.sqrt(sw["polar_inertia"][0] / J)
-        psi[:, t] = self.base["psi_0C"]
-        clamped = sw["clamped_0C"]
-        move = np.isfinite(clamped[0]) & np.isfinite(clamped[ia]) & np.isfinite(clamped[ib])
-        f_fe[:, t] = self.base["clamped_0C"] + np.where(move, lin(clamped[ia], clamped[ib]) - clamped[0], 0.0)
+        if self.torsion_fe:
+            if self.mode_0C_mass is not None:
+                mass[:, t] = float(self.mode_0C_mass)
+        else:
+            mass[:, t] = 2.0 * J / R**2 if self.mode_0C_mass is None else float(self.mode_0C_mass)
+            freq[:, t] = self.base["frequency_0C"] * np.sqrt(sw["polar_inertia"][0] / J)
+            psi[:, t] = self.base["psi_0C"]
+            clamped = sw["clamped_0C"]
+            move = np.isfinite(clamped[0]) & np.isfinite(clamped[ia]) & np.isfinite(clamped[ib])
+            f_fe[:, t] = self.base["clamped_0C"] + np.where(move, lin(clamped[ia], clamped[ib]) - clamped[0], 0.0)
         return {"frequency": freq, "frequency_fe": f_fe,
                 "damping_ratio": np.broadcast_to(self.damping_ratio, freq.shape).copy(), "modal_mass": mass,
                 "psi": psi, "polar_inertia": J, "contact_radius": R}
@@ -520,7 +800,8 @@ _SWEEP_MODES: dict = {}
 
 
 def sweep_modes(frequencies: str = "measured", sweep: xr.Dataset | None = None,
-                mode_0C_mass: float | None = None) -> SweepModes:
+                mode_0C_mass: float | None = None, fe: str | None = None,
+                unobserved: str = DEFAULT_UNOBSERVED) -> SweepModes:
     """The arrays of :func:`wheel_modes_at` precomputed once (cached per process for the default sweep).
 
     Parameters
@@ -528,9 +809,14 @@ def sweep_modes(frequencies: str = "measured", sweep: xr.Dataset | None = None,
     frequencies : str
         ``measured``, ``fe`` or ``paper_fe`` (:func:`build_wheel_modes`).
     sweep : xarray.Dataset, optional
-        The FE diameter sweep (default: the cached sweep of the default geometry).
+        The FE diameter sweep (default :func:`default_sweep` of ``fe``).
     mode_0C_mass : float, optional
-        Modal mass [kg] of the (0,C) torsion (default ``2 J(D) / R(D)^2``).
+        Modal mass [kg] of the (0,C) torsion (default: the wheelset FE's at each diameter, or ``2 J(D) / R(D)^2``
+        for the clamped wheel).
+    fe : {"wheelset", "wheel"}, optional
+        The FE of the default sweep (``DEFAULT_FE``); ignored when ``sweep`` is given.
+    unobserved : {"include", "downweight", "exclude"}
+        Wheelset sweeps: the unobserved-mode option of the 916 mm model.
 
     Returns
     -------
@@ -541,10 +827,16 @@ def sweep_modes(frequencies: str = "measured", sweep: xr.Dataset | None = None,
         raise ModelError("frequencies", f"one of {FREQUENCY_SOURCES}, got {frequencies!r}")
     if mode_0C_mass is not None and not mode_0C_mass > 0:
         raise ModelError("mode_0C_mass", f"must be > 0 kg, got {mode_0C_mass!r}")
-    key = (frequencies, mode_0C_mass)
+    fe = fe or DEFAULT_FE
+    key = (frequencies, mode_0C_mass, fe, unobserved)
     if sweep is None and key in _SWEEP_MODES:
         return _SWEEP_MODES[key]
-    sw = cached_sweep() if sweep is None else sweep
+    sw = default_sweep(fe) if sweep is None else sweep
+    if _sweep_fe(sw) == "wheelset":
+        out = _wheelset_sweep_modes(frequencies, sw, mode_0C_mass, unobserved)
+        if sweep is None:
+            _SWEEP_MODES[key] = out
+        return out
     geometry = _sweep_geometry(sw)
     nodes = sw["diameter"].values.astype(float)
     if abs(nodes[0] - geometry.diameter) > 1e-12:
@@ -582,6 +874,40 @@ def sweep_modes(frequencies: str = "measured", sweep: xr.Dataset | None = None,
     return out
 
 
+def _wheelset_sweep_modes(frequencies, sw, mode_0C_mass, unobserved) -> SweepModes:
+    """:class:`SweepModes` of a wheelset sweep: every base mode by its FE label, (0,C) included."""
+    base = _wheelset_base(frequencies, sw, unobserved)
+    labels = [str(x) for x in base["mode"].values]
+    fe_labels = [str(x) for x in base["fe_label"].values]
+    sw_labels = [str(x) for x in sw["mode"].values]
+    missing = [lab for lab, f in zip(labels, fe_labels) if f not in sw_labels]
+    if missing:
+        raise ModelError("sweep", f"modes of the 916 mm model not tracked over the sweep: {missing}")
+    cols = [sw_labels.index(f) for f in fe_labels]
+    f_sw = sw["frequency"].values[:, cols].astype(float)
+    bad = [lab for k, lab in enumerate(labels) if not np.isfinite(f_sw[:, k]).all()]
+    if bad:
+        raise ModelError("sweep", f"modes of the 916 mm model not tracked over the whole sweep: {bad}")
+    mass = sw["modal_mass"].values[:, cols].astype(float)
+    if base.attrs.get("unobserved_option") == "downweight":  # the 916 mm model's residue factor at every D
+        w = np.where(base["unobserved"].values.astype(bool), float(base.attrs["unobserved_weight"]), 1.0)
+        mass = mass / w[None, :]
+    t = labels.index("(0,C)")
+    nodes = sw["diameter"].values.astype(float)
+    return SweepModes(
+        labels=tuple(labels), n=base["n"].values.astype(int),
+        damping_ratio=base["damping_ratio"].values.astype(float), nodes=nodes,
+        base={"frequency": base["frequency"].values.astype(float),
+              "frequency_fe": base["frequency_fe"].values.astype(float),
+              "frequency_0C": float(base["frequency"].values[t]), "clamped_0C": float("nan"),
+              "psi_0C": base["psi"].transpose("mode", "direction").values.astype(float)[t]},
+        sweep={"frequency": f_sw, "modal_mass": mass,
+               "psi": sw["psi"].transpose("diameter", "mode", "direction").values[:, cols].astype(float),
+               "polar_inertia": sw["polar_inertia"].values.astype(float),
+               "contact_r": sw["contact_r"].values.astype(float), "clamped_0C": np.full(nodes.size, np.nan)},
+        torsion=t, mode_0C_mass=mode_0C_mass, torsion_fe=True)
+
+
 def dfdD_table(sweep: xr.Dataset | None = None, modal_test=None) -> pd.DataFrame:
     """df/dD per mode of the FE (straight-line fit over the wear sweep 916 -> 870 mm, with R^2) with Table 2.
 
@@ -600,7 +926,12 @@ def dfdD_table(sweep: xr.Dataset | None = None, modal_test=None) -> pd.DataFrame
         ``f_measured_916mm`` (Table 2) and ``f_measured_870mm`` (the measured value shifted by the FE change, as
         :func:`wheel_modes_at` does), ``note``.
     """
-    sweep = cached_sweep() if sweep is None else sweep
+    sweep = default_sweep() if sweep is None else sweep
+    if _sweep_fe(sweep) == "wheelset":  # the sweep's modes by the model's labels (Table 2 matched by shape)
+        base = _wheelset_base("measured", sweep, DEFAULT_UNOBSERVED)
+        rename = dict(zip((str(x) for x in base["fe_label"].values), (str(x) for x in base["mode"].values)))
+        keep = [str(k) for k in sweep["mode"].values if str(k) in rename]
+        sweep = sweep.sel(mode=keep).assign_coords(mode=[rename[k] for k in keep])
     tab = fe_dfdD_table(sweep)
     test = resolve_modal_test(modal_test)
     tlabels = [str(x) for x in test["mode"].values]
@@ -612,7 +943,7 @@ def dfdD_table(sweep: xr.Dataset | None = None, modal_test=None) -> pd.DataFrame
     hi, lo = cols[0], cols[1]
     tab["f_measured_870mm"] = fm + tab[lo] - tab[hi]
     tab["note"] = ""
-    if "(0,C)" in list(tab["mode"]):  # the measured (0,C) is the wheelset torsion, not the clamped-wheel FE mode
+    if "(0,C)" in list(tab["mode"]) and _sweep_fe(sweep) == "wheel":  # clamped wheel: its (0,C) is not the torsion
         J = sweep["polar_inertia"].values.astype(float)
         k = tab.index[tab["mode"] == "(0,C)"][0]
         tab.loc[k, "f_measured_870mm"] = TORSION_FREQUENCY * np.sqrt(J[0] / J[int(np.argmin(sweep.diameter.values))])

@@ -1,5 +1,6 @@
-"""``workbench wheel-modes``: the wheel modal model from the project's FE (the shipped default), of the parametric
-wheel type A or of a user's cross-section outline (``--outline FILE --contact R,Z``)."""
+"""``workbench wheel-modes``: the wheel modal model from the project's FE (the shipped default): the updated wheelset
+(default), the first-generation clamped wheel (``--fe wheel``) or a user's cross-section outline (``--outline FILE
+--contact R,Z``, clamped wheel)."""
 from __future__ import annotations
 
 import argparse
@@ -19,8 +20,15 @@ def register(sub) -> None:
     p.add_argument("--out", type=Path, required=True, help="CSV file to write (load_wheel_modes schema)")
     p.add_argument("--frequencies", choices=("measured", "fe", "paper_fe"), default="measured",
                    help="measured Table 2 frequency where matched (default), our FE, or the paper's FE column")
-    p.add_argument("--mode-0c-mass", type=float, help="modal mass of the (0,C) wheelset torsion [kg] "
-                                                      "(default 2 J / R^2 from the FE mesh)")
+    p.add_argument("--mode-0c-mass", type=float, help="modal mass of the (0,C) wheelset torsion [kg] (default: "
+                                                      "the wheelset FE's at the contact; --fe wheel: 2 J / R^2)")
+    p.add_argument("--fe", choices=("wheelset", "wheel"), default=None,
+                   help="the FE: the updated wheelset (data/wheel/wheelset_update.json) or the first-generation "
+                        "clamped wheel (default WheelGeometry; --outline implies it); default "
+                        "workbench.wheel_model.DEFAULT_FE")
+    p.add_argument("--unobserved", choices=("include", "downweight", "exclude"), default="include",
+                   help="wheelset FE: the FE modes with a clear contact peak that Table 2 does not report "
+                        "(default include; recorded in the file header)")
     p.add_argument("--refine", type=int, default=1, help="mesh refinement factor of the parametric wheel (default 1)")
     p.add_argument("--outline", type=Path, help="cross-section outline CSV (r [mm], z [mm]: closed polygon) to "
                                                 "mesh with gmsh instead of the parametric wheel")
@@ -64,8 +72,15 @@ def run(args) -> int:
     elif args.contact is not None or args.rim_radius is not None:
         from ..errors import ModelError
         raise ModelError("contact" if args.contact is not None else "rim_radius", "only with --outline")
+    if args.outline is not None and args.fe == "wheelset":
+        from ..errors import ModelError
+        raise ModelError("fe", "a drawn outline is meshed as the clamped wheel: use --fe wheel (or leave it out)")
+    from ..wheel_model import DEFAULT_FE
+    fe = args.fe or ("wheel" if args.outline is not None else DEFAULT_FE)
+    if fe == "wheelset":
+        kwargs["unobserved"] = args.unobserved
     ds = build_wheel_modes(frequencies=args.frequencies, mode_0C_mass=args.mode_0c_mass, refine=args.refine,
-                           **kwargs)
+                           fe=fe, **kwargs)
     with atomic_file(args.out) as tmp:
         write_wheel_modes(ds, tmp, comment=comment_for(ds))
     print(f"{ds.sizes['mode']} modes ({ds.attrs['frequencies']} frequencies), (0,C) modal mass "
