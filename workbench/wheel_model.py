@@ -72,8 +72,9 @@ from .wheelfe.wheelset_sweep import cached_wheelset_sweep
 from .wheelfe.wheelset_update import WheelsetUpdate, load_update
 
 __all__ = ["build_wheel_modes", "wheel_modes_at", "SweepModes", "sweep_modes", "dfdD_table", "comment_for",
-           "resolve_modal_test", "default_update", "default_sweep", "FREQUENCY_SOURCES", "FE_MODELS", "DEFAULT_FE",
-           "DEFAULT_UNOBSERVED", "TORSION_FREQUENCY", "DEFAULT_PATH", "MODAL_TEST", "WHEELSET_UPDATE"]
+           "resolve_modal_test", "default_update", "default_sweep", "tread_amplitudes", "FREQUENCY_SOURCES",
+           "FE_MODELS", "DEFAULT_FE", "DEFAULT_UNOBSERVED", "TORSION_FREQUENCY", "DEFAULT_PATH", "MODAL_TEST",
+           "WHEELSET_UPDATE"]
 
 DEFAULT_PATH = datasets.path("wheel/wheel_modes_type_A_916mm.csv")   # shipped data, hash-checked
 MODAL_TEST = datasets.path("paper/modal_test_type_A.csv")
@@ -250,8 +251,14 @@ def _wheelset_modes(frequencies, mode_0C_mass, modal_test, refine, geometry, uno
          "damping_ratio": col(np.full(len(labels), np.nan), {"units": "1"}),
          "modal_mass": col(mass, {"units": "kg"}),
          "psi": (("mode", "direction"), fe["psi"].transpose("mode", "direction").values, {"units": "1"}),
-         "ambiguous": col(fe["ambiguous"].values.astype(str), {})},
+         "ambiguous": col(fe["ambiguous"].values.astype(str), {}),
+         "psi_tread": (("mode", "offset", "direction"),
+                       fe["psi_tread"].transpose("mode", "offset", "direction").values, fe["psi_tread"].attrs),
+         "modal_mass_tread": (("mode", "offset"), fe["modal_mass_tread"].transpose("mode", "offset").values,
+                              fe["modal_mass_tread"].attrs)},
         coords={"mode": labels, "direction": [1, 2, 3], "n": ("mode", fe["n"].values.astype(int)),
+                "offset": ("offset", fe["offset"].values, {"units": "m", "long_name": "lateral contact position "
+                                                                                       "from the back of the flange"}),
                 "family": ("mode", fe["family"].values.astype(str)), "m": ("mode", fe["m"].values.astype(int)),
                 "fe_label": ("mode", fe["fe_label"].values.astype(str)),
                 "table2": ("mode", np.asarray(table2)), "symmetry": ("mode", fe["symmetry"].values.astype(str)),
@@ -500,7 +507,8 @@ def _wheelset_at(D: float, frequencies, sweep, mode_0C_mass, unobserved) -> xr.D
     v = sm.at([D])
     ia, ib, w = (x[0] for x in sm.weights([D]))
     near = int(ia if w <= 0.5 else ib)
-    out = base.sel(mode=list(sm.labels)).copy(deep=True)
+    out = base.sel(mode=list(sm.labels)).drop_vars(["psi_tread", "modal_mass_tread"]).drop_dims("offset")
+    out = out.copy(deep=True)
     for name in ("frequency", "frequency_fe", "modal_mass"):
         out[name] = ("mode", v[name][0], base[name].attrs)
     out["psi"] = (("mode", "direction"), v["psi"][0], base["psi"].attrs)
@@ -906,6 +914,47 @@ def _wheelset_sweep_modes(frequencies, sw, mode_0C_mass, unobserved) -> SweepMod
                "polar_inertia": sw["polar_inertia"].values.astype(float),
                "contact_r": sw["contact_r"].values.astype(float), "clamped_0C": np.full(nodes.size, np.nan)},
         torsion=t, mode_0C_mass=mode_0C_mass, torsion_fe=True)
+
+
+def tread_amplitudes(offsets, fe: str | None = None) -> tuple[tuple, np.ndarray, np.ndarray]:
+    """Mass-normalised contact amplitudes psi / sqrt(m) of the 916 mm default model across the tread.
+
+    Parameters
+    ----------
+    offsets : array_like
+        Lateral contact positions [m] from the back of the flange (wheelset: within the FE's 60-130 mm grid).
+    fe : {"wheelset", "wheel"}, optional
+        The FE (default ``DEFAULT_FE``): the tread shapes of the updated wheelset model (``psi_tread``,
+        ``modal_mass_tread`` of ``wheelfe.wheelset_model.fe_modal_model``, linear between its 1 mm grid) or of the
+        clamped wheel (``wheelfe.tread.tread_modes``).
+
+    Returns
+    -------
+    tuple
+        (labels, grid [m] = the sorted unique offsets plus the reference 105 mm, u [m/sqrt(kg)] of shape
+        (modes, offsets, 3)); labels are the default model's.
+    """
+    grid = np.unique(np.concatenate([np.atleast_1d(np.asarray(offsets, float)),
+                                     [float(paper.get("operating.contact_from_back_of_flange"))]]))
+    fe = fe or DEFAULT_FE
+    if fe == "wheel":
+        from .wheelfe.tread import tread_modes
+        modes, sol = wheel_modal_model(_sweep_geometry(cached_sweep()), return_solution=True)
+        tr = tread_modes(modes, sol, grid)
+        u = tr["psi"].transpose("mode", "offset", "direction").values / np.sqrt(
+            tr["modal_mass"].transpose("mode", "offset").values)[..., None]
+        return tuple(str(x) for x in tr["mode"].values), grid, u
+    base = _wheelset_base("measured", default_sweep("wheelset"), DEFAULT_UNOBSERVED)
+    y = base["offset"].values.astype(float)
+    if grid.min() < y.min() - 1e-9 or grid.max() > y.max() + 1e-9:
+        raise ModelError("contact_offset", f"{grid.min():.4f}-{grid.max():.4f} m outside the FE's tread grid "
+                                           f"[{y.min():.3f}, {y.max():.3f}] m")
+    u0 = base["psi_tread"].transpose("mode", "offset", "direction").values / np.sqrt(
+        base["modal_mass_tread"].transpose("mode", "offset").values)[..., None]
+    j = np.clip(np.searchsorted(y, grid) - 1, 0, y.size - 2)
+    t = np.clip((grid - y[j]) / (y[j + 1] - y[j]), 0.0, 1.0)
+    u = (1 - t)[None, :, None] * u0[:, j] + t[None, :, None] * u0[:, j + 1]
+    return tuple(str(x) for x in base["mode"].values), grid, u
 
 
 def dfdD_table(sweep: xr.Dataset | None = None, modal_test=None) -> pd.DataFrame:

@@ -163,17 +163,9 @@ _TREAD: dict = {}
 def _tread_amplitudes(offsets: np.ndarray):
     """Mass-normalised FE amplitudes psi/sqrt(m) of the 916 mm wheel across the tread: (labels, offsets, u)."""
     key = tuple(np.round(offsets, 6))
-    if key not in _TREAD:
-        from ..wheel_model import _sweep_geometry
-        from ..wheelfe import wheel_modal_model
-        from ..wheelfe.sweep import cached_sweep
-        from ..wheelfe.tread import tread_modes
-        modes, sol = wheel_modal_model(_sweep_geometry(cached_sweep()), return_solution=True)
-        grid = np.unique(np.concatenate([offsets, [float(paper.get("operating.contact_from_back_of_flange"))]]))
-        tr = tread_modes(modes, sol, grid)
-        u = tr["psi"].transpose("mode", "offset", "direction").values / np.sqrt(
-            tr["modal_mass"].transpose("mode", "offset").values)[..., None]
-        _TREAD[key] = (tuple(str(x) for x in tr["mode"].values), grid, u)
+    if key not in _TREAD:  # the tread shapes of the default modal model's FE (labels of sweep_modes)
+        from ..wheel_model import tread_amplitudes
+        _TREAD[key] = tread_amplitudes(offsets)
     return _TREAD[key]
 
 
