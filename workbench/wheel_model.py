@@ -1,6 +1,7 @@
 """The default wheel modal model of wheel type A (916 mm), built by the project's own axisymmetric FE.
 
-Two FE models (``fe=``, ``FE_MODELS``; the default ``DEFAULT_FE``):
+Two FE models (``fe=``, ``FE_MODELS``; the default ``DEFAULT_FE`` = ``"wheel"``, the clamped wheel: the switch to
+the wheelset was evaluated and not adopted yet, docs/wheelset_default_evaluation.md):
 
 * ``"wheelset"``: the second-generation model, the axisymmetric FE of the whole wheelset (axle + both wheels,
   free-free; ``workbench.wheelfe.wheelset_model.fe_modal_model``) with the updated geometry and Young's modulus of
@@ -150,7 +151,8 @@ def build_wheel_modes(frequencies: str = "measured", mode_0C_mass: float | None 
                       update=None) -> xr.Dataset:
     """The wheel modal model of wheel type A from the FE and the paper's rules (module doc).
 
-    Default (``fe="wheelset"``): the updated wheelset FE (``default_update()``; module doc).  ``fe="wheel"``: the
+    ``fe="wheelset"``: the updated wheelset FE (``default_update()``; module doc).  ``fe="wheel"`` (the default,
+    ``DEFAULT_FE``; docs/wheelset_default_evaluation.md says why the wheelset is not yet the default): the
     first-generation clamped wheel, the parametric ``geometry`` (``WheelGeometry()``) on the mapped mesh
     (``refine``), or with ``outline`` the user's drawing (``workbench.wheelfe.outline.outline_fe_model``; its source
     and sha256 in the attrs, ``outline_source``, ``outline_sha256``); the same Sec. 4.2 rules follow.  ``fe=None``
