@@ -10,7 +10,7 @@ calibrated inputs from their target distributions given TRUTH, the fixed ones fr
 creepage from the log-normal given TRUTH on the model's creepage grid); the event's mode is the model's dominant
 squeal mode (travelling-wave suffix dropped) and its frequency the model's frequency plus 3 Hz normal measurement
 scatter.  Draws that do not squeal are discarded (a campaign records squeal events only) until ``N_EVENTS`` events
-are made.  Column ``mode`` is the generator's truth (``workbench validate`` does not use it).
+are made (at TRUTH about 37 % of the draws squeal).  Column ``mode`` is the generator's truth (``workbench validate`` does not use it).
 
 Requires the installed workbench (it runs the model: ``workbench.campaign.runbank.bank_batch`` and
 ``workbench.squeal.batch_charts``).
@@ -26,9 +26,14 @@ HERE = Path(__file__).resolve().parent
 SEED = 20261224
 N_EVENTS = 300
 SCATTER_HZ = 3.0
-#: The hidden true hyperparameters (inside every declared range; not the prior medians).
-TRUTH = {"creepage_median": 0.0075, "creepage_sigma": 0.30, "kh_exponent": 0.40, "kh_scatter": 0.12,
-         "mu0": 0.62, "contact_offset": 0.101, "mode_0C_mass": 1.6, "p_unobserved": 0.30}
+#: The hidden true hyperparameters (inside every declared range; not the prior medians).  Chosen so that the campaign
+#: discriminates: a creepage median near the squeal threshold (0.52 %, narrow scatter), so that which mode squeals
+#: first depends on the event, and the unobserved FE modes in three events of four, so that they take over from (2,C)
+#: in some; the model then makes (2,C) about 65 % of the squeal events, (6,R)#2 about 9 %, (4,1), (5,1), (3,C) about
+#: 5 % each (run-bank estimate at TRUTH over 160 events of this design).  The (0,C) mode never dominates at any
+#: input of the declared ranges (not one of 160 x 64 x 48 runs), so ``mode_0C_mass`` is not informed by any campaign.
+TRUTH = {"creepage_median": 0.0052, "creepage_sigma": 0.12, "kh_exponent": 0.40, "kh_scatter": 0.12,
+         "mu0": 0.62, "contact_offset": 0.108, "mode_0C_mass": 1.6, "p_unobserved": 0.75}
 OUT = HERE / "model_campaign_events.csv"
 
 
@@ -83,8 +88,9 @@ def campaign(seed: int = SEED, n_events: int = N_EVENTS) -> pd.DataFrame:
     q = model.creepage_weights(theta)
     rows = []
     batch_no = 0
+    drawn = 0
     while len(rows) < n_events:
-        n = 160
+        n = 320
         d = np.round(rng.uniform(0.870, 0.916, n), 4)
         w = rng.choice(loads, size=n)
         v = np.full(n, float(paper.get("operating.speed")))
@@ -92,12 +98,16 @@ def campaign(seed: int = SEED, n_events: int = N_EVENTS) -> pd.DataFrame:
         for k, x in _target_draws(model, rng, n, theta).items():
             inputs[k] = x[:, None]
         batch_no += 1
+        drawn += n
         ch = batch_charts(bank_batch(d, w, v, inputs), grid)
         c = rng.choice(grid.size, size=n, p=q / q.sum())
         mode = ch["dominant_squeal_mode"].values[np.arange(n), c].astype(str)
         freq = ch["dominant_squeal_frequency"].values[np.arange(n), c]
         for i in range(n):
-            if mode[i] == STABLE or len(rows) >= n_events:
+            if len(rows) >= n_events:
+                drawn -= n - i
+                break
+            if mode[i] == STABLE:
                 continue
             rows.append({"diameter [mm]": round(1e3 * d[i], 1), "wheel_load [kN]": round(1e-3 * w[i], 2),
                          "frequency [Hz]": round(float(freq[i]) + SCATTER_HZ * rng.standard_normal(), 1),
@@ -107,6 +117,7 @@ def campaign(seed: int = SEED, n_events: int = N_EVENTS) -> pd.DataFrame:
     df.insert(0, "wheel_type", "A")
     df.insert(0, "event_id", [f"M{i + 1:04d}" for i in range(len(df))])
     df["site"] = "model-generated"
+    df.attrs["draws"] = drawn
     return df
 
 
@@ -119,7 +130,8 @@ def main() -> None:
             f"made by data/synthetic/generate_model_campaign.py (seed {SEED}); not measured",
             f"hidden true hyperparameters (data/campaign/uncertainty.toml names): {truth}",
             f"column 'mode' is the model's dominant squeal mode (the truth); modes: {counts}",
-            f"frequency = the model's dominant squeal frequency + {SCATTER_HZ:g} Hz normal scatter"]
+            f"frequency = the model's dominant squeal frequency + {SCATTER_HZ:g} Hz normal scatter",
+            f"{len(df)} squeal events out of {df.attrs['draws']} draws (the others did not squeal and are not recorded)"]
     with open(OUT, "w", encoding="utf-8", newline="") as fh:
         for line in head:
             fh.write(f"# {line}\n")
