@@ -42,10 +42,10 @@ from ..errors import ModelError
 from ..labels import STABLE
 from .runbank import Predictive, RunBank, log_weights, predictive
 from .scoring import LOG_LOSS_FLOOR
-from .uncertainty import UncertaintyModel
+from .uncertainty import CALIBRATED, UncertaintyModel, _truncnorm_logpdf
 
-__all__ = ["simulate_observed", "Likelihood", "MapFit", "PosteriorSample", "fit_map", "sample_posterior",
-           "laplace_draws", "cross_validate",
+__all__ = ["simulate_observed", "Likelihood", "log_weights_many", "MOVES", "MapFit", "PosteriorSample", "fit_map",
+           "sample_posterior", "laplace_draws", "cross_validate",
            "posterior_table", "sobol_indices", "to_unconstrained", "from_unconstrained", "DEFAULT_FREQUENCY_SD",
            "class_matrix"]
 
@@ -98,6 +98,91 @@ def _log_jacobian(model, z):
     return np.sum(np.log(np.maximum(s * (1 - s), 1e-300)) + np.log(b[:, 1] - b[:, 0]), axis=-1)
 
 
+def _proposal_log_density(bank: RunBank, model: UncertaintyModel) -> np.ndarray:
+    """(E, S) log density the bank's calibrated inputs were drawn from (theta-independent)."""
+    if bank.log_proposal is not None:
+        return np.asarray(bank.log_proposal, float)
+    return sum(model.proposal_logpdf(inp, bank.inputs[inp]) for inp in CALIBRATED)
+
+
+def log_weights_many(bank: RunBank, model: UncertaintyModel, thetas, log_q: np.ndarray | None = None) -> np.ndarray:
+    """Log importance weights (unnormalised) of the bank's samples at many theta at once.
+
+    The same densities as :func:`.runbank.log_weights`, vectorised over the hyperparameter vectors (an ensemble of
+    emcee walkers).
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs.
+    model : UncertaintyModel
+        The uncertainty model.
+    thetas : array_like
+        (W, k) hyperparameter vectors.
+    log_q : numpy.ndarray, optional
+        (E, S) log proposal density of the bank's samples (computed when not given).
+
+    Returns
+    -------
+    numpy.ndarray
+        (W, E, S) log weights.
+    """
+    th = np.atleast_2d(np.asarray(thetas, float))
+    lq = _proposal_log_density(bank, model) if log_q is None else log_q
+    lw = np.broadcast_to(-lq, (th.shape[0],) + lq.shape).copy()
+    for inp, hyp in CALIBRATED.items():
+        x = np.asarray(bank.inputs[inp], float)[None]
+        t = th[:, model.index(hyp)][:, None, None]
+        e = model.inputs[inp]
+        if inp == "unobserved":
+            p = np.clip(t, 1e-12, 1 - 1e-12)
+            lw += np.where(x > 0.5, np.log(p), np.log1p(-p))
+        elif inp == "kh_scatter":
+            lw += _truncnorm_logpdf(x, 0.0, t, float(e["low"]), float(e["high"]))
+        else:
+            lw += _truncnorm_logpdf(x, t, float(e["sd"]), float(e["low"]), float(e["high"]))
+    return lw
+
+
+_LINEAR = ("kh_exponent", "mu0", "contact_offset", "mode_0C_mass")
+
+
+def _weight_features(bank: RunBank, model: UncertaintyModel, log_q: np.ndarray):
+    """The log weights as ``G + F phi(theta)`` up to a per-event constant (exact, :func:`_weight_coefficients`).
+
+    Every calibrated input's target is a truncated normal in x with mean or sd theta (or a Bernoulli), so its log
+    density is ``x t / sd^2 - x^2 / (2 sd^2)`` (mean t), ``-x^2 / (2 t^2)`` (sd t) or ``x logit(p)`` plus terms that
+    depend on theta alone (the truncation mass, log sd, log(1 - p)); those are the same for every sample of an
+    event and cancel in the self-normalised weights.  Returns G (E, S) = the theta-free terms minus log q, and
+    the features F (E, S, 6).
+    """
+    G = -np.asarray(log_q, float).copy()
+    feats = []
+    for inp in _LINEAR:
+        x = np.asarray(bank.inputs[inp], float)
+        sd = float(model.inputs[inp]["sd"])
+        G -= 0.5 * x * x / sd ** 2
+        feats.append(x / sd ** 2)
+    xs = np.asarray(bank.inputs["kh_scatter"], float)
+    feats.append(xs * xs)
+    feats.append((np.asarray(bank.inputs["unobserved"], float) > 0.5).astype(float))
+    return G, np.stack(feats, axis=-1)
+
+
+def _weight_coefficients(model: UncertaintyModel, th: np.ndarray) -> np.ndarray:
+    """(W, 6) coefficients phi(theta) of :func:`_weight_features`."""
+    cols = [th[:, model.index(CALIBRATED[inp])] for inp in _LINEAR]
+    cols.append(-0.5 / th[:, model.index(CALIBRATED["kh_scatter"])] ** 2)
+    p = np.clip(th[:, model.index(CALIBRATED["unobserved"])], 1e-12, 1 - 1e-12)
+    cols.append(np.log(p) - np.log1p(-p))
+    return np.column_stack(cols)
+
+
+#: emcee move mixtures of :func:`sample_posterior`: the stretch move alone (emcee's default), and differential
+#: evolution with snooker updates (ter Braak and Vrugt 2008; the mix of emcee's documentation).
+MOVES = ("stretch", "de-snooker")
+
+
 @dataclass(frozen=True, eq=False)
 class Likelihood:
     """The campaign likelihood of the hyperparameters on a run bank (module doc).
@@ -127,6 +212,9 @@ class Likelihood:
     given_squeal: bool = True
     _B: np.ndarray = field(default=None, repr=False)
     _S: np.ndarray = field(default=None, repr=False)
+    _LQ: np.ndarray = field(default=None, repr=False)
+    _G: np.ndarray = field(default=None, repr=False)
+    _F: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
         obs = tuple(str(x) for x in self.observed)
@@ -147,6 +235,10 @@ class Likelihood:
         object.__setattr__(self, "_B", B)
         stable = self.bank.modes.index(STABLE) if STABLE in self.bank.modes else -1
         object.__setattr__(self, "_S", (self.bank.code == stable).astype(np.float32))
+        object.__setattr__(self, "_LQ", _proposal_log_density(self.bank, self.model))
+        G, F = _weight_features(self.bank, self.model, self._LQ)
+        object.__setattr__(self, "_G", G)
+        object.__setattr__(self, "_F", F)
 
     @property
     def n_events(self) -> int:
@@ -166,17 +258,60 @@ class Likelihood:
         numpy.ndarray
             (E,) log likelihoods.
         """
-        theta = np.asarray(theta, float)
-        lw = log_weights(self.bank, self.model, theta)
+        return self.per_event_many(np.asarray(theta, float)[None])[0]
+
+    def per_event_many(self, thetas) -> np.ndarray:
+        """log L_i(theta) per event for many theta at once (the same values as :meth:`per_event`).
+
+        Parameters
+        ----------
+        thetas : array_like
+            (W, k) hyperparameters.
+
+        Returns
+        -------
+        numpy.ndarray
+            (W, E) log likelihoods.
+        """
+        th = np.atleast_2d(np.asarray(thetas, float))
+        E, S, C = self._B.shape
+        lw = self._G[..., None] + self._F @ _weight_coefficients(self.model, th).T     # (E, S, W)
         lw -= lw.max(axis=1, keepdims=True)
         w = np.exp(lw)
         w /= w.sum(axis=1, keepdims=True)
-        q = self.model.creepage_weights(theta).astype(np.float32)
-        L = np.einsum("es,es->e", w, self._B @ q)
+        q = np.ascontiguousarray(self.model.creepage_weights(th).T.astype(np.float32))  # (C, W)
+        L = np.sum(w * (self._B.reshape(E * S, C) @ q).reshape(E, S, -1), axis=1)       # (E, W)
         if self.given_squeal:
-            sq = 1.0 - np.einsum("es,es->e", w, self._S @ q)
+            sq = 1.0 - np.sum(w * (self._S.reshape(E * S, C) @ q).reshape(E, S, -1), axis=1)
             L = np.where(sq > 1e-12, L / np.maximum(sq, 1e-12), L)
-        return np.log(np.maximum(L, LOG_LOSS_FLOOR))
+        return np.log(np.maximum(L, LOG_LOSS_FLOOR)).T
+
+    def log_density_z_many(self, Z) -> np.ndarray:
+        """:meth:`log_density_z` for many points at once (emcee's ``vectorize=True``).
+
+        Parameters
+        ----------
+        Z : array_like
+            (W, k) unconstrained coordinates.
+
+        Returns
+        -------
+        numpy.ndarray
+            (W,) log densities (-inf outside the bounds or beyond |z| = 30).
+        """
+        Z = np.atleast_2d(np.asarray(Z, float))
+        out = np.full(Z.shape[0], -np.inf)
+        ok = np.isfinite(Z).all(axis=1) & (np.abs(Z).max(axis=1) <= 30)
+        if ok.any():
+            th = from_unconstrained(self.model, Z[ok])
+            lp = np.asarray(self.model.prior_logpdf(th), float)
+            good = np.isfinite(lp)
+            val = np.full(th.shape[0], -np.inf)
+            if good.any():
+                val[good] = lp[good] + self.per_event_many(th[good]).sum(axis=1) + _log_jacobian(self.model,
+                                                                                                  Z[ok][good])
+            out[ok] = val
+        return out
 
     def log_posterior(self, theta) -> float:
         """log prior + log likelihood of theta (-inf outside the bounds).
@@ -450,8 +585,12 @@ class PosteriorSample:
 
 
 def sample_posterior(like: Likelihood, start: MapFit | None = None, *, n_walkers: int = 24, n_steps: int = 1500,
-                     burn: int | None = None, seed: int = 0) -> PosteriorSample:
+                     burn: int | None = None, seed: int = 0, moves: str = "stretch",
+                     init: str = "jitter") -> PosteriorSample:
     """emcee ensemble sampling of the hyperparameter posterior, started around the MAP (module doc).
+
+    The log density is evaluated for the whole ensemble at once (:meth:`Likelihood.log_density_z_many`, emcee's
+    ``vectorize=True``).
 
     Parameters
     ----------
@@ -460,13 +599,20 @@ def sample_posterior(like: Likelihood, start: MapFit | None = None, *, n_walkers
     start : MapFit, optional
         Where to start (default :func:`fit_map`).
     n_walkers : int
-        Walkers (>= 2 k).
+        Walkers (>= 2 k + 2).
     n_steps : int
         Steps per walker.
     burn : int, optional
         Steps discarded (default a third).
     seed : int
         Seed.
+    moves : str
+        ``"stretch"`` (emcee's default affine-invariant stretch move) or ``"de-snooker"`` (differential evolution
+        80 %, snooker 20 %; ter Braak and Vrugt 2008), see :data:`MOVES`.
+    init : str
+        ``"jitter"``: walkers at the MAP plus half its Laplace sd per coordinate; ``"laplace"``: walkers drawn
+        from the importance-corrected Laplace approximation (:func:`laplace_draws`, close to the posterior, so
+        the burn-in is short), de-duplicated by a 1e-3 sd jitter.
 
     Returns
     -------
@@ -474,14 +620,23 @@ def sample_posterior(like: Likelihood, start: MapFit | None = None, *, n_walkers
         Draws and diagnostics.
     """
     import emcee
+    if moves not in MOVES:
+        raise ModelError("moves", f"one of {MOVES}, got {moves!r}")
+    if init not in ("jitter", "laplace"):
+        raise ModelError("init", f"'jitter' or 'laplace', got {init!r}")
     model = like.model
     k = len(model.hyper)
     n_walkers = max(int(n_walkers), 2 * k + 2)
     start = fit_map(like, seed=seed) if start is None else start
     rng = np.random.default_rng(seed)
     sd = np.sqrt(np.clip(np.diag(start.covariance), 1e-4, 4.0))
-    p0 = start.z + 0.5 * sd * rng.standard_normal((n_walkers, k))
-    sampler = emcee.EnsembleSampler(n_walkers, k, like.log_density_z)
+    if init == "laplace":
+        th, _ = laplace_draws(like, start, n_walkers, seed=seed, n_proposal=8 * n_walkers)
+        p0 = to_unconstrained(model, th) + 1e-3 * sd * rng.standard_normal((n_walkers, k))
+    else:
+        p0 = start.z + 0.5 * sd * rng.standard_normal((n_walkers, k))
+    mv = None if moves == "stretch" else [(emcee.moves.DEMove(), 0.8), (emcee.moves.DESnookerMove(), 0.2)]
+    sampler = emcee.EnsembleSampler(n_walkers, k, like.log_density_z_many, vectorize=True, moves=mv)
     sampler.random_state = np.random.RandomState(seed).get_state()
     sampler.run_mcmc(p0, int(n_steps), progress=False)
     burn = int(n_steps) // 3 if burn is None else int(burn)

@@ -304,6 +304,10 @@ class RunBank:
         Model run time [s] (0 when read from the cache).
     cache_file : str
         Where it is cached ("" if not).
+    log_proposal : numpy.ndarray or None
+        (E, S) log density of the distribution the calibrated inputs of each sample were drawn from, where it is
+        not the uncertainty model's broad proposal (a targeted or combined bank, :mod:`.proposal`); None: the broad
+        proposal (:meth:`UncertaintyModel.proposal_logpdf`).
     """
 
     events: np.ndarray
@@ -317,6 +321,7 @@ class RunBank:
     creepage: np.ndarray
     elapsed_s: float = 0.0
     cache_file: str = ""
+    log_proposal: np.ndarray | None = None
 
     @property
     def n_samples(self) -> int:
@@ -338,7 +343,8 @@ class RunBank:
         k = np.asarray(rows, int)
         return RunBank(self.events[k], self.diameter[k], self.wheel_load[k], self.speed[k], self.modes,
                        self.code[k], self.frequency[k], {n: a[k] for n, a in self.inputs.items()}, self.creepage,
-                       self.elapsed_s, self.cache_file)
+                       self.elapsed_s, self.cache_file,
+                       None if self.log_proposal is None else self.log_proposal[k])
 
 
 def _key(d, q, v, model, n_samples, seed, f_max, band) -> str:
@@ -377,7 +383,8 @@ def _load_cached(path: Path, manifest: Path):
 
 def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed: int = 0,
                    scheduler="threads", chunk_rows: int = 1024, cache: bool = True, f_max: float | None = None,
-                   squeal_band=SQUEAL_BAND, modal_test=None) -> RunBank:
+                   squeal_band=SQUEAL_BAND, modal_test=None, inputs: dict | None = None,
+                   log_proposal: np.ndarray | None = None) -> RunBank:
     """Run the squeal model once per (event, input sample) over the creepage grid (module doc).
 
     Parameters
@@ -402,6 +409,13 @@ def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed
         The squeal band [Hz].
     modal_test : xarray.Dataset, optional
         Table 2 (which modes are measured, which are unobserved).
+    inputs : dict, optional
+        The input samples to run (the layout of :func:`draw_inputs`, ``n_samples`` per event) instead of the
+        broad proposal's Sobol points (a targeted second bank, :func:`.proposal.targeted_inputs`); they enter the
+        cache key.
+    log_proposal : numpy.ndarray, optional
+        (E, S) log density the calibrated ``inputs`` were drawn from (required with ``inputs``; stored in the
+        bank for the importance weights).
 
     Returns
     -------
@@ -428,15 +442,27 @@ def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed
     measured = np.array([lab in table2 for lab in labels])
     grid = model.creepage_grid()
     key = _key(d, q, v, model, int(n_samples), int(seed), f_max, squeal_band)
+    if inputs is None:
+        inputs = draw_inputs(model, d.size, int(n_samples), measured, seed)
+    else:
+        if log_proposal is None:
+            raise ModelError("log_proposal", "given inputs need the log density they were drawn from")
+        h = hashlib.sha256(key.encode())
+        for name in sorted(inputs):
+            a = np.asarray(inputs[name], np.float64)
+            if a.shape[:2] != (d.size, int(n_samples)):
+                raise ModelError(f"inputs[{name!r}]", f"shape (E, S) = ({d.size}, {n_samples}) expected, got "
+                                                      f"{a.shape}")
+            h.update(name.encode() + np.ascontiguousarray(a).tobytes())
+        key = "t" + h.hexdigest()[:23]
     path = cache_dir() / f"bank_{key}.npz"
     manifest = path.with_suffix(".json")
-    inputs = draw_inputs(model, d.size, int(n_samples), measured, seed)
     if cache:
         hit = _load_cached(path, manifest)
         if hit is not None:
             z, meta = hit
             return RunBank(ids, d, q, v, tuple(meta["modes"]), z["code"], z["frequency"], inputs, grid, 0.0,
-                           str(path))
+                           str(path), log_proposal)
     t0 = time.perf_counter()
     batch = bank_batch(d, q, v, inputs, mt)
     rows = batch.rows
@@ -465,7 +491,8 @@ def build_run_bank(events, model: UncertaintyModel, *, n_samples: int = 64, seed
         manifest.write_text(json.dumps({"sha256": _sha(path), "modes": list(modes), "n_events": int(d.size),
                                         "n_samples": int(n_samples), "seed": int(seed),
                                         "uncertainty": model.file, "elapsed_s": elapsed}))
-    return RunBank(ids, d, q, v, modes, code, freq, inputs, grid, elapsed, str(path) if cache else "")
+    return RunBank(ids, d, q, v, modes, code, freq, inputs, grid, elapsed, str(path) if cache else "",
+                   log_proposal)
 
 
 # ------------------------------------------------------------------------------------------------ reweighting
@@ -518,7 +545,11 @@ def log_weights(bank: RunBank, model: UncertaintyModel, theta) -> np.ndarray:
     lw = np.zeros(bank.code.shape[:2])
     for inp, hyp in CALIBRATED.items():
         x = bank.inputs[inp]
-        lw += model.input_logpdf(inp, x, theta[model.index(hyp)]) - model.proposal_logpdf(inp, x)
+        lw += model.input_logpdf(inp, x, theta[model.index(hyp)])
+        if bank.log_proposal is None:
+            lw -= model.proposal_logpdf(inp, x)
+    if bank.log_proposal is not None:
+        lw -= bank.log_proposal
     return lw
 
 
