@@ -3,22 +3,32 @@
 
 Calibrates the scored events on their TRUE modes (the file's column ``mode``), without the frequency-based
 assignment in between, with the model at the generator's hidden true hyperparameters as a comparison row; prints the
-held-out scores, the posterior table with the truth and whether each 95 % interval covers it, and how often the
-assignment of ``workbench validate`` agrees with the truth.
+held-out scores, the posterior table with the truth and whether each 95 % interval covers it, how far the
+campaign's log likelihood moves along each parameter's prior 95 % range with the others at the posterior median (a
+parameter that moves it by less than about 2 nats is not informed by the campaign: its interval is the prior's, and
+"covered" says nothing), and how often the assignment of ``workbench validate`` agrees with the truth.
 
-    .venv/bin/python benchmarks/known_answer.py
+    .venv/bin/python benchmarks/known_answer.py [--targeted] [--n-samples 64]
 """
 from __future__ import annotations
 
+import argparse
 import importlib.util
+import os
+import time
 import warnings
 
 import numpy as np
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--targeted", action="store_true", help="add the targeted second run bank")
+    ap.add_argument("--n-samples", type=int, default=64)
+    a = ap.parse_args()
     from workbench import datasets
     from workbench.campaign.calibrated import calibrate_step, calibration_summary
+    from workbench.campaign.calibration import Likelihood
     from workbench.campaign.uncertainty import load_uncertainty
     from workbench.campaign.validate import validate
     warnings.simplefilter("ignore")
@@ -35,14 +45,28 @@ def main() -> None:
     agree = np.mean(np.array(true_modes) == sc["assigned_mode"].astype(str).to_numpy())
     print(f"assignment agrees with the truth for {agree:.3f} of the {len(sc)} scored events")
     cov = sc[["diameter [m]", "wheel_load [N]"]].reset_index(drop=True)
+    print(f"load average {os.getloadavg()}")
+    t0 = time.perf_counter()
     cal = calibrate_step(ev, true_modes, sc["frequency [Hz]"].to_numpy(float), model=um, covariates=cov,
-                         scheduler="processes", what_if=False, reference_theta=truth)
+                         scheduler="processes", what_if=False, reference_theta=truth, n_samples=a.n_samples,
+                         targeted=a.targeted)
+    print(f"calibration {time.perf_counter() - t0:.1f} s; load average {os.getloadavg()}")
     print(calibration_summary(cal, True))
     t = cal.table.copy()
     t["truth"] = truth
     t["covered"] = (t["posterior_2.5%"] <= t["truth"]) & (t["truth"] <= t["posterior_97.5%"])
+    like = Likelihood(cal.bank, um, tuple(true_modes), sc["frequency [Hz]"].to_numpy(float))
+    med = cal.theta
+    span = []
+    for j, h in enumerate(um.hyper):
+        th = np.tile(med, (9, 1))
+        th[:, j] = h.ppf(np.linspace(0.025, 0.975, 9))
+        ll = like.per_event_many(th).sum(axis=1)
+        span.append(float(ll.max() - ll.min()))
+    t["dlogL_prior_range"] = span
+    t["informed"] = t["dlogL_prior_range"] > 2.0
     print(t[["parameter", "truth", "posterior_median", "posterior_2.5%", "posterior_97.5%", "covered",
-             "moved"]].to_string())
+             "moved", "dlogL_prior_range", "informed"]].to_string())
 
 
 if __name__ == "__main__":

@@ -59,3 +59,23 @@ def test_calibrate_step_small(tmp_path, monkeypatch):
     assert {"posterior.csv", "predictive.csv", "scores.csv", "summary.md", "mode_map.png", "posterior_pairs.png",
             "mode_shares.png", "sobol_indices.png", "cannot_explain.csv"} <= names
     assert (tmp_path / "out" / "summary.md").read_text().startswith("**SYNTHETIC")
+
+
+@pytest.mark.slow
+def test_calibrate_step_targeted(tmp_path, monkeypatch):
+    """The targeted second bank: 40 model-generated events, 16 broad + 16 targeted samples; the results come from
+    the combined bank (32 samples with their mixture densities), whose Kish ESS at the calibrated theta is larger
+    than the broad bank's, and the summary states both."""
+    from workbench.campaign.calibrated import calibration_summary
+    from workbench.campaign.validate import validate
+    from workbench.io import load_events
+    monkeypatch.setenv("WORKBENCH_CACHE_DIR", str(tmp_path / "cache"))
+    ev = load_events(datasets.path("synthetic/model_campaign_events.csv"))
+    ev = ev.isel(event=np.arange(40))
+    res = validate(ev, progress=False, calibrate=True, n_samples=16, mcmc=False, n_boot=100, n_permutations=99,
+                   targeted=True)
+    cal = res.calibration
+    assert cal.bank.n_samples == 32 and cal.bank.log_proposal.shape == (cal.bank.code.shape[0], 32)
+    assert "targeted bank" in cal.timings
+    assert np.median(cal.ess_final) > np.median(cal.ess_broad)
+    assert "broad + targeted" in calibration_summary(cal, True)

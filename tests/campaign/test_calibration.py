@@ -67,6 +67,40 @@ def test_emcee_diagnostics(setup):
     assert abs(np.median(post.theta[:, j]) - np.median(lap[:, j])) < 0.5 * (hi - lo)
 
 
+def test_vectorised_likelihood_equals_the_weights(setup):
+    """Likelihood.per_event_many (log weights as G + F phi(theta)) equals the direct sum over runbank.log_weights'
+    self-normalised weights for several theta."""
+    from workbench.campaign.runbank import normalised_weights
+    model, bank, truth, obs = setup
+    like = Likelihood(bank, model, obs, None, None)
+    rng = np.random.default_rng(1)
+    thetas = model.prior_sample(rng.uniform(0.05, 0.95, (5, len(model.hyper))))
+    y = np.array([bank.modes.index(o) for o in obs])
+    for t, got in zip(thetas, like.per_event_many(thetas)):
+        w = normalised_weights(bank, model, t)
+        q = model.creepage_weights(t)
+        hit = ((bank.code == y[:, None, None]) * q).sum(axis=2)
+        squeal = ((bank.code != bank.modes.index("stable")) * q).sum(axis=2)
+        assert np.allclose(got, np.log(np.maximum((w * hit).sum(1) / (w * squeal).sum(1), 1e-15)), atol=1e-5)
+    assert np.allclose(like.per_event(thetas[0]), like.per_event_many(thetas[:1])[0])
+
+
+def test_emcee_de_snooker_from_laplace(setup):
+    """Differential-evolution / snooker moves started from the importance-corrected Laplace draws: converged
+    (split R-hat < 1.1 for every parameter) and the same mu0 posterior as the Laplace draws."""
+    model, bank, truth, obs = setup
+    like = Likelihood(bank, model, obs, None, None)
+    fit = fit_map(like, n_starts=2)
+    post = sample_posterior(like, fit, n_walkers=24, n_steps=600, moves="de-snooker", init="laplace")
+    assert (post.rhat < 1.1).all(), dict(zip(model.names, post.rhat))
+    j = model.index("mu0")
+    lap, _ = laplace_draws(like, fit, 1000)
+    lo, hi = np.percentile(lap[:, j], [2.5, 97.5])
+    assert abs(np.median(post.theta[:, j]) - np.median(lap[:, j])) < 0.25 * (hi - lo)
+    with pytest.raises(Exception, match="moves"):
+        sample_posterior(like, fit, n_steps=10, moves="gibbs")
+
+
 def test_cross_validation_beats_majority(setup):
     model, bank, truth, obs = setup
     classes = ("a", "b", "c", "other", "stable")

@@ -98,10 +98,13 @@ class CalibrationResult:
         First-order Sobol indices.
     timings : Mapping
         Seconds per stage.
-    draws : numpy.ndarray
-        (n, k) posterior draws of the table (emcee, or the importance-corrected Laplace approximation).
     warnings, notes : tuple of str
         For the report.
+    draws : numpy.ndarray
+        (n, k) posterior draws of the table (emcee, or the importance-corrected Laplace approximation).
+    ess_broad, ess_final : numpy.ndarray or None
+        (E,) Kish ESS per event at the calibrated theta on the broad bank alone and on the bank the results come
+        from (the combined bank with ``targeted=True``, else the broad bank again).
     """
 
     model: UncertaintyModel
@@ -124,6 +127,8 @@ class CalibrationResult:
     warnings: tuple = ()
     notes: tuple = ()
     draws: np.ndarray = None
+    ess_broad: np.ndarray = None
+    ess_final: np.ndarray = None
 
     @property
     def theta(self) -> np.ndarray:
@@ -217,7 +222,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                    n_walkers: int = 24, n_steps: int = 1500, n_splits: int = 5, n_boot: int = 1000,
                    n_permutations: int = 999, frequency_sd: float | None = DEFAULT_FREQUENCY_SD,
                    cache: bool = True, what_if: bool = True, sobol_rows: int = 8192,
-                   reference_theta=None) -> CalibrationResult:
+                   reference_theta=None, moves: str = "de-snooker", init: str = "laplace",
+                   targeted: bool = False, n_targeted: int | None = None) -> CalibrationResult:
     """Calibrate the uncertainty model to a campaign and score it on held-out events (module doc).
 
     Parameters
@@ -263,6 +269,14 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     reference_theta : array_like, optional
         Known hyperparameters (a model-generated campaign's truth): the model at them is scored as the comparison
         row ``true hyperparameters``.
+    moves, init : str
+        emcee's moves and walker initialisation (:func:`.calibration.sample_posterior`).
+    targeted : bool
+        After a first fit on the broad bank (MAP + importance-corrected Laplace draws), run a second bank of
+        ``n_targeted`` samples per event from the posterior-predictive proposal and do everything else on the
+        combined bank (balance heuristic, :mod:`.proposal`); it costs a second run bank.
+    n_targeted : int, optional
+        Samples per event of the targeted bank (default ``n_samples``).
 
     Returns
     -------
@@ -285,17 +299,35 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     bank = build_run_bank(events, um, n_samples=n_samples, seed=seed, scheduler=scheduler, cache=cache)
     t["run bank"] = time.perf_counter() - t0
     f = None if frequency is None else np.asarray(frequency, float)
+    broad = bank
+    if targeted:
+        from .proposal import build_targeted_bank
+        t1 = time.perf_counter()
+        like0 = Likelihood(bank, um, obs, f, frequency_sd)
+        fit0 = fit_map(like0, seed=seed)
+        draws0, _ = laplace_draws(like0, fit0, 256, seed=seed)
+        t["first fit"] = time.perf_counter() - t1
+        t1 = time.perf_counter()
+        bank, _ = build_targeted_bank(events, um, broad, draws0, n_samples=n_targeted, seed=seed + 1,
+                                      scheduler=scheduler, cache=cache)
+        t["targeted bank"] = time.perf_counter() - t1
     like = Likelihood(bank, um, obs, f, frequency_sd)
     t1 = time.perf_counter()
     fit = fit_map(like, seed=seed)
-    post = sample_posterior(like, fit, n_walkers=n_walkers, n_steps=n_steps, seed=seed) if mcmc else None
+    post = sample_posterior(like, fit, n_walkers=n_walkers, n_steps=n_steps, seed=seed, moves=moves,
+                            init=init) if mcmc else None
     t["fit"] = time.perf_counter() - t1
     if post is not None:
-        method = f"emcee ({post.chains.shape[0]} walkers x {post.n_steps} steps, {post.burn} burn-in)"
+        method = (f"emcee ({post.chains.shape[0]} walkers x {post.n_steps} steps, {post.burn} burn-in, "
+                  f"{moves} moves)")
         draws = post.theta
     else:
         draws, is_ess = laplace_draws(like, fit, 2000, seed=seed)
         method = f"MAP + Laplace approximation, importance-corrected (ESS {is_ess:.0f})"
+    from .runbank import kish_ess, normalised_weights
+    theta_hat = np.median(draws, axis=0)
+    ess_broad = kish_ess(normalised_weights(broad, um, theta_hat))
+    ess_final = kish_ess(normalised_weights(bank, um, theta_hat))
     table = posterior_table(um, draws, method)
     sel = np.random.default_rng(seed).choice(len(draws), size=min(32, len(draws)), replace=False)
     fitted = posterior_predictive(bank, um, draws[sel])
@@ -348,11 +380,17 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         warn.append(f"importance sampling: the median effective sample size of the held-out predictions is "
                     f"{np.median(ess):.1f} of {bank.n_samples} samples per event; the probabilities are noisy "
                     "(their standard errors are in predictive.csv); more samples (--n-samples) help")
-    notes.append(f"run bank: {bank.code.shape[0]} events x {bank.n_samples} input samples x {bank.creepage.size} "
-                 f"creepages; {'read from the cache' if bank.elapsed_s == 0 else f'{bank.elapsed_s:.0f} s'}")
+    notes.append(f"run bank: {broad.code.shape[0]} events x {broad.n_samples} input samples x "
+                 f"{broad.creepage.size} creepages; "
+                 f"{'read from the cache' if broad.elapsed_s == 0 else f'{broad.elapsed_s:.0f} s'}")
+    if bank is not broad:
+        notes.append(f"targeted second bank: {bank.n_samples - broad.n_samples} samples per event from the "
+                     "posterior-predictive proposal of a first fit, combined with the broad bank by the balance "
+                     f"heuristic; Kish ESS at the calibrated theta: median {np.median(ess_broad):.1f} of "
+                     f"{broad.n_samples} (broad bank) -> {np.median(ess_final):.1f} of {bank.n_samples} (combined)")
     t["total"] = time.perf_counter() - t0
     return CalibrationResult(um, bank, obs, classes, fit, post, method, table, fitted, held, folds, report, cannot,
-                             hyp, bins, sob, t, tuple(warn), tuple(notes), draws)
+                             hyp, bins, sob, t, tuple(warn), tuple(notes), draws, ess_broad, ess_final)
 
 
 # ------------------------------------------------------------------------------------------------ text
@@ -459,12 +497,16 @@ def calibration_summary(res: CalibrationResult, synthetic: bool = False, forward
                 cells.append(f"{v['estimate']:.3f} [{v['ci_low']:.3f}, {v['ci_high']:.3f}]")
             lines.append(f"| {s} | " + " | ".join(cells) + " |")
         lines.append("")
+    p = res.posterior
+    extra = " split R-hat | bulk ESS | tau [steps] |" if p is not None else ""
     lines += [f"## Posterior ({res.method})", "", "| parameter | prior | prior median [95 %] | posterior median "
-              "[95 %] | moved | at bound |", "|---|---|---|---|---|---|"]
-    for _, r in res.table.iterrows():
+              "[95 %] | moved | at bound |" + extra, "|---|---|---|---|---|---|" + "---|" * (3 if p else 0)]
+    for j, (_, r) in enumerate(res.table.iterrows()):
+        cells = (f" {p.rhat[j]:.3f} | {p.ess[j]:.0f} | {p.autocorrelation[j]:.0f} |" if p is not None else "")
         lines.append(f"| {r['parameter']} | {r['prior']} | {r['prior_median']:.4g} [{r['prior_2.5%']:.4g}, "
                      f"{r['prior_97.5%']:.4g}] | {r['posterior_median']:.4g} [{r['posterior_2.5%']:.4g}, "
-                     f"{r['posterior_97.5%']:.4g}] | {'yes' if r['moved'] else 'no'} | {r['at_bound'] or '-'} |")
+                     f"{r['posterior_97.5%']:.4g}] | {'yes' if r['moved'] else 'no'} | {r['at_bound'] or '-'} |"
+                     + cells)
     fit = res.fit
     lines += ["", f"MAP + Laplace (an approximation): log posterior {fit.log_posterior:.2f} at the MAP, "
               f"{fit.n_evaluations} evaluations, converged: {fit.converged}."]
@@ -480,7 +522,14 @@ def calibration_summary(res: CalibrationResult, synthetic: bool = False, forward
     ess = res.held_out.ess
     lines += [f"Importance sampling: Kish ESS of the held-out predictions {np.percentile(ess, 5):.1f} / "
               f"{np.median(ess):.1f} / {np.percentile(ess, 95):.1f} (5 % / median / 95 %) of {res.bank.n_samples} "
-              "samples per event.", "", "## What the model cannot explain", ""]
+              "samples per event."]
+    if res.ess_broad is not None and res.ess_final is not None and res.bank.log_proposal is not None:
+        lines.append(f"At the calibrated theta: Kish ESS {np.percentile(res.ess_broad, 5):.1f} / "
+                     f"{np.median(res.ess_broad):.1f} / {np.percentile(res.ess_broad, 95):.1f} on the broad bank "
+                     f"alone, {np.percentile(res.ess_final, 5):.1f} / {np.median(res.ess_final):.1f} / "
+                     f"{np.percentile(res.ess_final, 95):.1f} of {res.bank.n_samples} on the broad + targeted "
+                     "bank (balance heuristic).")
+    lines += ["", "## What the model cannot explain", ""]
     lines += [f"- {s}" for s in _explain_sentences(res)] or ["- every observed mode gets probability > 0"]
     if len(res.hypotheses):
         lines += ["", "## Hypotheses with the calibrated (held-out) model", "",

@@ -757,7 +757,7 @@ class ValidationResult:
 
 def calibration_step(selected: SelectResult, scored: ScoreResult, *, uncertainty=None, n_samples: int = 64,
                      scheduler="threads", mcmc: bool = True, n_boot: int = 1000, n_permutations: int = 999,
-                     seed: int = 0, cache: bool = True):
+                     seed: int = 0, cache: bool = True, targeted: bool = False):
     """Step 6b: calibrate the uncertainty model to the scored events (:func:`.calibrated.calibrate_step`).
 
     The forward model's class probabilities of the score step are the comparison row ``forward``; the folds,
@@ -784,6 +784,8 @@ def calibration_step(selected: SelectResult, scored: ScoreResult, *, uncertainty
         Seed.
     cache : bool
         Use the run bank's disk cache.
+    targeted : bool
+        Add the targeted second run bank (:func:`.calibrated.calibrate_step`).
 
     Returns
     -------
@@ -801,7 +803,7 @@ def calibration_step(selected: SelectResult, scored: ScoreResult, *, uncertainty
     return calibrate_step(ev, sc["assigned_mode"].astype(str).tolist(), sc["frequency [Hz]"].to_numpy(float),
                           model=uncertainty, forward=forward, classes=scored.classes, covariates=covariates,
                           n_samples=n_samples, seed=seed, scheduler=scheduler, mcmc=mcmc, n_boot=n_boot,
-                          n_permutations=n_permutations, cache=cache)
+                          n_permutations=n_permutations, cache=cache, targeted=targeted)
 
 
 def write_step(result: ValidationResult, out, wheel_loads=None) -> tuple[Path, ...]:
@@ -837,7 +839,8 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str =
              n_creepage: int = 41, prior=None, modal_test=None, wheel_loads=None, load_method: str = "power",
              fe_slopes: bool = True, n_boot: int = 1000, n_permutations: int = 999, seed: int = 0,
              progress: bool = True, on_bad: str = "warn", calibrate: bool = True, uncertainty=None,
-             n_samples: int = 64, mcmc: bool = True, cache: bool = True) -> ValidationResult:
+             n_samples: int = 64, mcmc: bool = True, cache: bool = True,
+             targeted: bool = False) -> ValidationResult:
     """Validate the squeal model against a field campaign: the steps of the module doc, composed.
 
     Parameters
@@ -885,6 +888,9 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str =
         Run emcee after the calibration's MAP + Laplace fit.
     cache : bool
         Use the run bank's disk cache.
+    targeted : bool
+        The calibration adds a targeted second run bank (:func:`.calibrated.calibrate_step`; a second bank's
+        cost).
 
     Returns
     -------
@@ -907,7 +913,8 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str =
     result = ValidationResult(selected, assigned, regressed, (model,), scored, tested)
     if calibrate:
         cal = calibration_step(selected, scored, uncertainty=uncertainty, n_samples=n_samples, scheduler=scheduler,
-                               mcmc=mcmc, n_boot=n_boot, n_permutations=n_permutations, seed=seed, cache=cache)
+                               mcmc=mcmc, n_boot=n_boot, n_permutations=n_permutations, seed=seed, cache=cache,
+                               targeted=targeted)
         result = replace(result, calibration=cal)
     if out is not None:
         result = replace(result, files=write_step(result, out, wheel_loads))

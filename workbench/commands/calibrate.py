@@ -35,6 +35,10 @@ def add_calibration_options(p, *, on_by_default: bool) -> None:
                    help="input samples per event of the run bank (default 64, at least 16)")
     p.add_argument("--no-mcmc", action="store_true", help="MAP + Laplace approximation only (no emcee)")
     p.add_argument("--no-cache", action="store_true", help="do not read or write the run-bank cache")
+    p.add_argument("--targeted", action="store_true",
+                   help="after a first fit, run a second run bank from the posterior-predictive proposal and "
+                        "calibrate on both (balance heuristic): a larger effective sample size per event for a "
+                        "second bank's cost")
 
 
 def register(sub) -> None:
@@ -82,7 +86,8 @@ def _run(args) -> int:
     with atomic_output(out, command="calibrate", inputs=inputs) as tmp:     # the lock for the whole run
         res = validate(events, wheel_type=args.wheel_type, out=None, scheduler=args.scheduler, n_boot=args.n_boot,
                        n_permutations=args.n_permutations, progress=False, calibrate=True, uncertainty=um,
-                       n_samples=args.n_samples, mcmc=not args.no_mcmc, cache=not args.no_cache)
+                       n_samples=args.n_samples, mcmc=not args.no_mcmc, cache=not args.no_cache,
+                       targeted=args.targeted)
         if res.calibration is None:
             raise _NoCalibration()
         files = write_calibration(res.calibration, tmp, synthetic=res.synthetic)

@@ -121,7 +121,7 @@ def _run(args, out, events, wheel_loads, uncertainty) -> int:
                        n_boot=args.n_boot, n_permutations=args.n_permutations,
                        on_bad="error" if args.strict else "warn", progress=not args.no_progress,
                        calibrate=not args.no_calibrate, uncertainty=uncertainty, n_samples=args.n_samples,
-                       mcmc=not args.no_mcmc, cache=not args.no_cache)
+                       mcmc=not args.no_mcmc, cache=not args.no_cache, targeted=args.targeted)
     print(headline_text(res))
     print(f"wrote {len(res.files)} files to {args.out} (summary: {args.out / 'summary.md'})")
     return 0
