@@ -65,6 +65,24 @@ def main() -> None:
         span.append(float(ll.max() - ll.min()))
     t["dlogL_prior_range"] = span
     t["informed"] = t["dlogL_prior_range"] > 2.0
+    from workbench.campaign.calibration import class_matrix, shrink_to_campaign
+    from workbench.campaign.runbank import predictive
+    cls = list(cal.classes)
+    y = np.array([cls.index(m) for m in true_modes])
+    rows = np.arange(len(y))
+    print("\nwhere the held-out log-loss comes from (events whose mode no weighted sample of their bank produces get "
+          "the 1e-15 floor, 34.5 nats each):")
+    at_truth = predictive(cal.bank, um, truth, given_squeal=True)
+    for name, pred in (("calibrated (held-out)", cal.held_out), ("true hyperparameters", at_truth),
+                       ("calibrated, MC zeros shrunk (a = 1)", shrink_to_campaign(cal.held_out, 1.0)),
+                       ("truth, MC zeros shrunk (a = 1)", shrink_to_campaign(at_truth, 1.0))):
+        P = class_matrix(pred, cls)
+        p = np.clip(P[rows, y], 1e-15, 1)
+        z = p < 1e-6
+        print(f"  {name}: {z.sum()} events at P < 1e-6 contribute {-np.log(p[z]).sum() / len(p):.3f} of the mean "
+              f"log-loss {-np.log(p).mean():.3f}; the other {len(p) - z.sum()} events average "
+              f"{-np.log(p[~z]).mean():.3f} nats; modes at P < 1e-6: "
+              f"{sorted(set(np.array(true_modes)[z]))}; accuracy {np.mean(P.argmax(axis=1) == y):.3f}")
     print(t[["parameter", "truth", "posterior_median", "posterior_2.5%", "posterior_97.5%", "covered",
              "moved", "dlogL_prior_range", "informed"]].to_string())
 

@@ -91,7 +91,7 @@ def test_emcee_de_snooker_from_laplace(setup):
     model, bank, truth, obs = setup
     like = Likelihood(bank, model, obs, None, None)
     fit = fit_map(like, n_starts=2)
-    post = sample_posterior(like, fit, n_walkers=24, n_steps=600, moves="de-snooker", init="laplace")
+    post = sample_posterior(like, fit, n_walkers=24, n_steps=1500, moves="de-snooker", init="laplace")
     assert (post.rhat < 1.1).all(), dict(zip(model.names, post.rhat))
     j = model.index("mu0")
     lap, _ = laplace_draws(like, fit, 1000)
@@ -121,3 +121,17 @@ def test_sobol_names_the_deciding_input(setup):
     # the fake model's mode b depends on mu0, the creepage and (through the threshold) the diameter only
     top = S[S["mode"] == "b"].sort_values("S1", ascending=False)["input"].iloc[:3].tolist()
     assert set(top) == {"mu0", "creepage", "diameter"}
+
+
+def test_shrink_to_campaign():
+    """Dirichlet shrinkage of the Monte Carlo estimates: rows sum to 1, a = 0 is the identity, an event's zero
+    becomes a pi / (n + a) exactly, a mode no event produces stays 0."""
+    from workbench.campaign.calibration import shrink_to_campaign
+    from workbench.campaign.runbank import Predictive
+    P = np.array([[1.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.0, 1.0, 0.0]])
+    pred = Predictive(("a", "b", "stable"), P, np.zeros_like(P), np.array([4.0, 9.0, 1.0]), np.full(P.shape, np.nan),
+                      np.zeros(8))
+    s = shrink_to_campaign(pred, 1.0).probability
+    assert np.allclose(s.sum(axis=1), 1.0) and (s[:, 2] == 0).all()
+    assert s[0, 1] == pytest.approx(0.5 / 5)                    # pi_b = 0.5, n = 4, a = 1
+    assert np.allclose(shrink_to_campaign(pred, 0.0).probability, P)

@@ -17,8 +17,12 @@ density):
   quantiles) and a Laplace approximation
   (normal at the mode with the inverse finite-difference Hessian of the log posterior in z) -- an approximation,
   stated as such in every table it produces;
-* :func:`sample_posterior`: an affine-invariant ensemble MCMC (emcee, Foreman-Mackey et al. 2013) with diagnostics:
-  integrated autocorrelation times (emcee), split R-hat and bulk ESS (arviz, walkers as chains).
+* :func:`sample_posterior`: ensemble MCMC (emcee, Foreman-Mackey et al. 2013; differential-evolution and snooker
+  moves by default, walkers started from the importance-corrected Laplace draws) with diagnostics: integrated
+  autocorrelation times (emcee), split R-hat and bulk ESS (arviz, walkers as chains).  The likelihood is evaluated
+  for the whole ensemble at once: the log importance weights are ``G + F phi(theta)`` (the calibrated inputs'
+  targets are truncated normals with mean or sd theta and a Bernoulli; the theta-only terms cancel in the
+  self-normalised weights), so a step costs two small matrix products per walker.
 
 :func:`cross_validate`: K-fold (the stratified folds of ``scoring.stratified_folds``, the baselines' folds): the
 MAP + Laplace fit on the training folds, the held-out events' posterior-predictive probabilities (averaged over
@@ -47,7 +51,7 @@ from .uncertainty import CALIBRATED, UncertaintyModel, _truncnorm_logpdf
 __all__ = ["simulate_observed", "Likelihood", "log_weights_many", "MOVES", "MapFit", "PosteriorSample", "fit_map",
            "sample_posterior", "laplace_draws", "cross_validate",
            "posterior_table", "sobol_indices", "to_unconstrained", "from_unconstrained", "DEFAULT_FREQUENCY_SD",
-           "class_matrix"]
+           "class_matrix", "shrink_to_campaign"]
 
 #: Campaign frequency scatter about the model's crossing frequency [Hz] (module doc).
 DEFAULT_FREQUENCY_SD = 25.0
@@ -585,8 +589,8 @@ class PosteriorSample:
 
 
 def sample_posterior(like: Likelihood, start: MapFit | None = None, *, n_walkers: int = 24, n_steps: int = 1500,
-                     burn: int | None = None, seed: int = 0, moves: str = "stretch",
-                     init: str = "jitter") -> PosteriorSample:
+                     burn: int | None = None, seed: int = 0, moves: str = "de-snooker",
+                     init: str = "laplace") -> PosteriorSample:
     """emcee ensemble sampling of the hyperparameter posterior, started around the MAP (module doc).
 
     The log density is evaluated for the whole ensemble at once (:meth:`Likelihood.log_density_z_many`, emcee's
@@ -607,8 +611,11 @@ def sample_posterior(like: Likelihood, start: MapFit | None = None, *, n_walkers
     seed : int
         Seed.
     moves : str
-        ``"stretch"`` (emcee's default affine-invariant stretch move) or ``"de-snooker"`` (differential evolution
-        80 %, snooker 20 %; ter Braak and Vrugt 2008), see :data:`MOVES`.
+        ``"de-snooker"`` (differential evolution 80 %, snooker 20 %; ter Braak and Vrugt 2008) or ``"stretch"``
+        (emcee's default affine-invariant stretch move), see :data:`MOVES`.  On the model-generated campaign
+        (260 events, 24 walkers x 1500 steps) the stretch move from the jittered MAP left the split R-hat at 1.13
+        (bulk ESS 124), differential evolution from the Laplace draws gave 1.05 (ESS 499;
+        ``benchmarks/convergence.py``).
     init : str
         ``"jitter"``: walkers at the MAP plus half its Laplace sd per coordinate; ``"laplace"``: walkers drawn
         from the importance-corrected Laplace approximation (:func:`laplace_draws`, close to the posterior, so
@@ -716,6 +723,37 @@ def posterior_predictive(bank: RunBank, model: UncertaintyModel, draws: np.ndarr
         mf = np.where(P > 0, fw / np.where(P > 0, P, 1), np.nan)
     mf[:, -1] = np.nan
     return Predictive(bank.modes, P, np.sqrt(var), ess, mf, np.median(np.atleast_2d(draws), axis=0))
+
+
+def shrink_to_campaign(pred: Predictive, pseudocount: float = 1.0) -> Predictive:
+    """Treat each event's Monte Carlo estimate as ``ess`` effective counts and shrink it towards the campaign share.
+
+    ``P'_im = (n_i P_im + a pi_m) / (n_i + a)`` with ``n_i`` the event's Kish ESS, ``a`` the pseudocount and
+    ``pi_m`` the mean of ``P_im`` over the events: the posterior mean of the event's mode probabilities under a
+    Dirichlet prior of strength ``a`` centred on the campaign share (Gelman et al., *Bayesian Data Analysis*,
+    3rd ed., Sec. 3.4).  A mode that no weighted sample of the event produces but other events' samples do gets a
+    probability of order ``a pi_m / n_i`` instead of 0; a mode no sample of any event produces stays at 0.  A
+    diagnostic of Monte Carlo error in the scores, not part of the calibration.
+
+    Parameters
+    ----------
+    pred : Predictive
+        Predictive probabilities (e.g. the held-out ones).
+    pseudocount : float
+        The Dirichlet prior's strength a (>= 0).
+
+    Returns
+    -------
+    Predictive
+        The shrunk probabilities (rows still sum to 1); ``se``, ``ess``, frequencies unchanged.
+    """
+    a = float(pseudocount)
+    if not a >= 0:
+        raise ModelError("pseudocount", f"must be >= 0, got {pseudocount!r}")
+    pi = pred.probability.mean(axis=0)
+    n = np.asarray(pred.ess, float)[:, None]
+    P = (n * pred.probability + a * pi[None, :]) / (n + a)
+    return Predictive(pred.modes, P, pred.se, pred.ess, pred.mode_frequency, pred.theta)
 
 
 def posterior_table(model: UncertaintyModel, draws: np.ndarray, method: str) -> pd.DataFrame:
