@@ -10,7 +10,8 @@ calibrated inputs from their target distributions given TRUTH, the fixed ones fr
 creepage from the log-normal given TRUTH on the model's creepage grid); the event's mode is the model's dominant
 squeal mode (travelling-wave suffix dropped) and its frequency the model's frequency plus 3 Hz normal measurement
 scatter.  Draws that do not squeal are discarded (a campaign records squeal events only) until ``N_EVENTS`` events
-are made (at TRUTH about 37 % of the draws squeal).  Column ``mode`` is the generator's truth (``workbench validate`` does not use it).
+are made (at TRUTH about 37 % of the draws squeal).  Column ``mode`` is the generator's truth (``workbench
+validate`` does not use it).
 
 Requires the installed workbench (it runs the model: ``workbench.campaign.runbank.bank_batch`` and
 ``workbench.squeal.batch_charts``).
@@ -131,7 +132,8 @@ def main() -> None:
             f"hidden true hyperparameters (data/campaign/uncertainty.toml names): {truth}",
             f"column 'mode' is the model's dominant squeal mode (the truth); modes: {counts}",
             f"frequency = the model's dominant squeal frequency + {SCATTER_HZ:g} Hz normal scatter",
-            f"{len(df)} squeal events out of {df.attrs['draws']} draws (the others did not squeal and are not recorded)"]
+            f"{len(df)} squeal events out of {df.attrs['draws']} draws "
+            "(the others did not squeal and are not recorded)"]
     with open(OUT, "w", encoding="utf-8", newline="") as fh:
         for line in head:
             fh.write(f"# {line}\n")
