@@ -30,6 +30,7 @@ def main() -> None:
     ap.add_argument("--configs", default="old,new")
     ap.add_argument("--no-targeted", action="store_true")
     ap.add_argument("--n-samples", type=int, default=64)
+    ap.add_argument("--combined-steps", type=int, default=1500, help="emcee steps of the fit on the combined bank")
     a = ap.parse_args()
     from workbench import datasets
     from workbench.campaign.calibration import Likelihood, fit_map, laplace_draws, sample_posterior
@@ -90,12 +91,14 @@ def main() -> None:
     like2 = Likelihood(comb, um, obs, f)
     t = time.perf_counter()
     fit2 = fit_map(like2)
-    post2 = sample_posterior(like2, fit2, n_walkers=24, n_steps=1500)
-    print(f"fit on the combined bank (MAP + emcee de-snooker 24 x 1500): {time.perf_counter() - t:.1f} s, max "
+    post2 = sample_posterior(like2, fit2, n_walkers=24, n_steps=a.combined_steps)
+    print(f"fit on the combined bank (MAP + emcee de-snooker 24 x {a.combined_steps}): "
+          f"{time.perf_counter() - t:.1f} s, max "
           f"R-hat {np.nanmax(post2.rhat):.3f}; load {os.getloadavg()[0]:.2f}")
     for j, n in enumerate(um.names):
         lo, med, hi = np.percentile(post2.theta[:, j], [2.5, 50, 97.5])
-        print(f"  {n:18s} R-hat {post2.rhat[j]:.3f} ESS {post2.ess[j]:.0f} median {med:.4g} [{lo:.4g}, {hi:.4g}]")
+        print(f"  {n:18s} R-hat {post2.rhat[j]:.3f} ESS {post2.ess[j]:.0f} tau {post2.autocorrelation[j]:.0f} "
+              f"median {med:.4g} [{lo:.4g}, {hi:.4g}]")
 
 
 if __name__ == "__main__":
