@@ -219,7 +219,7 @@ def _cannot_explain(bank, observed, held, classes, what_if: bool) -> pd.DataFram
 def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel | str | None = None,
                    forward: np.ndarray | None = None, classes=None, covariates: pd.DataFrame | None = None,
                    n_samples: int = 64, seed: int = 0, scheduler="threads", mcmc: bool = True,
-                   n_walkers: int = 24, n_steps: int = 1500, n_splits: int = 5, n_boot: int = 1000,
+                   n_walkers: int = 24, n_steps: int | None = None, n_splits: int = 5, n_boot: int = 1000,
                    n_permutations: int = 999, frequency_sd: float | None = DEFAULT_FREQUENCY_SD,
                    cache: bool = True, what_if: bool = True, sobol_rows: int = 8192,
                    reference_theta=None, moves: str = "de-snooker", init: str = "laplace",
@@ -251,9 +251,10 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         Dask scheduler of the run bank.
     mcmc : bool
         Run emcee after the MAP + Laplace fit.
-    n_walkers, n_steps : int
-        emcee walkers and steps (1500: at 600 the split R-hat of the shipped campaign was 1.3-1.5; the
-        autocorrelation time is about 30 steps, the first third is burn-in).
+    n_walkers, n_steps : int or None
+        emcee walkers and steps (default 1500, 3000 with ``targeted``: with differential-evolution moves the split
+        R-hat of the model-generated campaign was 1.05 at 1500 steps on the broad bank, 1.21 at 1500 and 1.03 at
+        3000 on the combined bank; the first third is burn-in).
     n_splits : int
         Cross-validation folds.
     n_boot, n_permutations : int
@@ -312,6 +313,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                                       scheduler=scheduler, cache=cache)
         t["targeted bank"] = time.perf_counter() - t1
     like = Likelihood(bank, um, obs, f, frequency_sd)
+    n_steps = (3000 if targeted else 1500) if n_steps is None else int(n_steps)
     t1 = time.perf_counter()
     fit = fit_map(like, seed=seed)
     post = sample_posterior(like, fit, n_walkers=n_walkers, n_steps=n_steps, seed=seed, moves=moves,
