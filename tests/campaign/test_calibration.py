@@ -67,6 +67,40 @@ def test_emcee_diagnostics(setup):
     assert abs(np.median(post.theta[:, j]) - np.median(lap[:, j])) < 0.5 * (hi - lo)
 
 
+def test_vectorised_likelihood_equals_the_weights(setup):
+    """Likelihood.per_event_many (log weights as G + F phi(theta)) equals the direct sum over runbank.log_weights'
+    self-normalised weights for several theta."""
+    from workbench.campaign.runbank import normalised_weights
+    model, bank, truth, obs = setup
+    like = Likelihood(bank, model, obs, None, None)
+    rng = np.random.default_rng(1)
+    thetas = model.prior_sample(rng.uniform(0.05, 0.95, (5, len(model.hyper))))
+    y = np.array([bank.modes.index(o) for o in obs])
+    for t, got in zip(thetas, like.per_event_many(thetas)):
+        w = normalised_weights(bank, model, t)
+        q = model.creepage_weights(t)
+        hit = ((bank.code == y[:, None, None]) * q).sum(axis=2)
+        squeal = ((bank.code != bank.modes.index("stable")) * q).sum(axis=2)
+        assert np.allclose(got, np.log(np.maximum((w * hit).sum(1) / (w * squeal).sum(1), 1e-15)), atol=1e-5)
+    assert np.allclose(like.per_event(thetas[0]), like.per_event_many(thetas[:1])[0])
+
+
+def test_emcee_de_snooker_from_laplace(setup):
+    """Differential-evolution / snooker moves started from the importance-corrected Laplace draws: converged
+    (split R-hat < 1.1 for every parameter) and the same mu0 posterior as the Laplace draws."""
+    model, bank, truth, obs = setup
+    like = Likelihood(bank, model, obs, None, None)
+    fit = fit_map(like, n_starts=2)
+    post = sample_posterior(like, fit, n_walkers=24, n_steps=1500, moves="de-snooker", init="laplace")
+    assert (post.rhat < 1.1).all(), dict(zip(model.names, post.rhat))
+    j = model.index("mu0")
+    lap, _ = laplace_draws(like, fit, 1000)
+    lo, hi = np.percentile(lap[:, j], [2.5, 97.5])
+    assert abs(np.median(post.theta[:, j]) - np.median(lap[:, j])) < 0.25 * (hi - lo)
+    with pytest.raises(Exception, match="moves"):
+        sample_posterior(like, fit, n_steps=10, moves="gibbs")
+
+
 def test_cross_validation_beats_majority(setup):
     model, bank, truth, obs = setup
     classes = ("a", "b", "c", "other", "stable")
@@ -87,3 +121,17 @@ def test_sobol_names_the_deciding_input(setup):
     # the fake model's mode b depends on mu0, the creepage and (through the threshold) the diameter only
     top = S[S["mode"] == "b"].sort_values("S1", ascending=False)["input"].iloc[:3].tolist()
     assert set(top) == {"mu0", "creepage", "diameter"}
+
+
+def test_shrink_to_campaign():
+    """Dirichlet shrinkage of the Monte Carlo estimates: rows sum to 1, a = 0 is the identity, an event's zero
+    becomes a pi / (n + a) exactly, a mode no event produces stays 0."""
+    from workbench.campaign.calibration import shrink_to_campaign
+    from workbench.campaign.runbank import Predictive
+    P = np.array([[1.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.0, 1.0, 0.0]])
+    pred = Predictive(("a", "b", "stable"), P, np.zeros_like(P), np.array([4.0, 9.0, 1.0]), np.full(P.shape, np.nan),
+                      np.zeros(8))
+    s = shrink_to_campaign(pred, 1.0).probability
+    assert np.allclose(s.sum(axis=1), 1.0) and (s[:, 2] == 0).all()
+    assert s[0, 1] == pytest.approx(0.5 / 5)                    # pi_b = 0.5, n = 4, a = 1
+    assert np.allclose(shrink_to_campaign(pred, 0.0).probability, P)
