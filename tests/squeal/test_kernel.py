@@ -21,10 +21,11 @@ from workbench.wheel_model import sweep_modes
 PRIOR = np.linspace(0.005, 0.010, 41)          # the campaign's default creepage prior
 
 
-def random_rows(n, seed):
-    """``n`` SYNTHETIC rows: the FE-sweep modal model at random diameters, random loads and speeds, perturbed."""
+def random_rows(n, seed, fe=None):
+    """``n`` SYNTHETIC rows: the FE-sweep modal model (``fe``: that of ``sweep_modes``, default the shipped one)
+    at random diameters, random loads and speeds, perturbed."""
     rng = np.random.default_rng(seed)
-    sm = sweep_modes()
+    sm = sweep_modes() if fe is None else sweep_modes(fe=fe)
     d = rng.uniform(paper.get("field.diameter_min"), paper.get("field.diameter_max"), n)
     q = rng.uniform(paper.get("field.wheel_load_min"), paper.get("field.wheel_load_max"), n)
     v = rng.uniform(40.0, 80.0, n) / 3.6
@@ -131,6 +132,16 @@ def test_fast_equals_reference_over_random_rows():
     of the reference's two largest loop gains or a real crossing the reference's grid missed (and rare)."""
     stats = _compare(random_rows(200, seed=11), PRIOR)
     print(f"\nfast vs reference, 41 creepages: {stats}")
+    assert stats["tie"] + stats["missed"] <= 0.002 * stats["points"]
+
+
+@pytest.mark.slow
+def test_fast_equals_reference_with_the_wheelset_modal_model():
+    """The same over the wheelset FE's modal model (85 modes, ``sweep_modes(fe="wheelset")``). With the kernel's
+    former bracket margin (5 % + 0.01) row 143 missed a real (4,1)B crossing at Re H 1.027 (creepage 0.5875 %):
+    its interpolated Re H underestimated the root's by 8-10 % (the chord of H's circle through the resonance)."""
+    stats = _compare(random_rows(200, seed=11, fe="wheelset"), PRIOR)
+    print(f"\nfast vs reference, wheelset modal model, 41 creepages: {stats}")
     assert stats["tie"] + stats["missed"] <= 0.002 * stats["points"]
 
 

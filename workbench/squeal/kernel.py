@@ -31,8 +31,11 @@ the same attribution rule -- but for all rows together and only where an instabi
 4. **Brackets of all creepages** from the creepage-free angle curve (:mod:`workbench.squeal.ratio`): the same
    brackets (sign changes of Im H with Re H > ``screen``) as the refined method on that grid, and the hidden
    pairs.
-5. **Roots only where they can matter.**  The interpolated Re H of a bracket is within a few per cent of Re H at
-   its root on the refined grid; only brackets whose estimate (with a margin) can exceed 1 and the best other
+5. **Roots only where they can matter.**  The interpolated Re H of a bracket is within about ten per cent of Re H
+   at its root on the refined grid (H runs on a circle through a resonance and the interpolation follows the
+   chord; the largest underestimate found, 8-10 %, was a (4,1)B crossing at Re H 1.027 of the wheelset modal
+   model, which a 5 % margin missed: ``tests/squeal/test_kernel.py``); only brackets whose estimate (with the
+   margin, 15 % + 0.02) can exceed 1 and the best other
    estimate of their creepage (overall, and within the squeal band) are refined, by a safeguarded Newton
    iteration on the analytic Im H (derivatives of Eqs. 1-4 in closed form) inside the bracket, to ``tol`` (a step
    below ``tol`` ends the iteration even where it rounds onto the bracket's end).  The
@@ -116,7 +119,7 @@ class KernelOptions:
     overdamped: float = 0.25
     tol_minimum: float = 1e-2
     tol: float = 1e-10
-    margin: tuple = (0.05, 0.01)
+    margin: tuple = (0.15, 0.02)
     chunk_rows: int = 128
     screen_creepages: int = 41
     nodes: int = 41
