@@ -144,6 +144,17 @@ def _resolve_fe(fe, geometry, outline) -> str:
     return fe
 
 
+def _used_frequencies(test, frequencies: str, keys, matched, f_fe, fe_source: str, how: str = ""):
+    """The frequency [Hz] of each FE mode by the ``frequencies`` rule (module doc): Table 2's (``keys``: its mode
+    labels) where ``matched``, else the FE's; and the source text of each."""
+    if frequencies == "fe":
+        return f_fe.copy(), [fe_source] * len(keys)
+    column = "frequency_measured" if frequencies == "measured" else "frequency_fe"
+    f_used = np.array([float(test[column].sel(mode=k)) if ok else f for k, ok, f in zip(keys, matched, f_fe)])
+    what = "Table 2 measured" if frequencies == "measured" else "Table 2 paper FE"
+    return f_used, [f"{what}{how}" if ok else fe_source for ok in matched]
+
+
 def build_wheel_modes(frequencies: str = "measured", mode_0C_mass: float | None = None, modal_test=None,
                       refine: int = 1, geometry=None, outline=None, contact=None,
                       element_size: float = DEFAULT_OUTLINE_ELEMENT_SIZE, rim_radius: float | None = None,
@@ -223,14 +234,8 @@ def _wheelset_modes(frequencies, mode_0C_mass, modal_test, refine, geometry, uno
     f_fe = fe["frequency"].values.astype(float)
     tlabels = [str(x) for x in test["mode"].values]
     matched = [t != "" and t in tlabels for t in table2]
-    if frequencies == "fe":
-        f_used = f_fe.copy()
-        source = ["FE (wheelset)"] * len(labels)
-    else:
-        column = "frequency_measured" if frequencies == "measured" else "frequency_fe"
-        f_used = np.array([float(test[column].sel(mode=t)) if ok else f for t, ok, f in zip(table2, matched, f_fe)])
-        what = "Table 2 measured" if frequencies == "measured" else "Table 2 paper FE"
-        source = [f"{what} (matched by shape, rule {rule})" if ok else "FE (wheelset)" for ok in matched]
+    f_used, source = _used_frequencies(test, frequencies, table2, matched, f_fe, "FE (wheelset)",
+                                       f" (matched by shape, rule {rule})")
     source = [f"Sec. 4.2: first radial FRF peak ({_FIRST_RADIAL_PEAK:g} Hz)" if lab == "(0,0)" else x
               for lab, x in zip(labels, source)]
     mass = fe["modal_mass"].values.astype(float).copy()
@@ -323,14 +328,7 @@ def _clamped_wheel_modes(frequencies, mode_0C_mass, modal_test, refine, geometry
     labels = [labels[k] for k in keep]
     f_fe = fe["frequency"].values.astype(float)
     matched = [lab in test["mode"].values for lab in labels]
-    if frequencies == "fe":
-        f_used = f_fe.copy()
-        source = ["FE"] * len(labels)
-    else:
-        column = "frequency_measured" if frequencies == "measured" else "frequency_fe"
-        f_used = np.array([float(test[column].sel(mode=lab)) if ok else f for lab, ok, f in zip(labels, matched, f_fe)])
-        source = [("Table 2 measured" if frequencies == "measured" else "Table 2 paper FE") if ok else "FE"
-                  for ok in matched]
+    f_used, source = _used_frequencies(test, frequencies, labels, matched, f_fe, "FE")
 
     source = [f"Sec. 4.2: first radial FRF peak ({_FIRST_RADIAL_PEAK:g} Hz)" if lab == "(0,0)" else x
               for lab, x in zip(labels, source)]

@@ -58,6 +58,22 @@ def mode_poles(wheels: WheelRows) -> np.ndarray:
     return p / (2 * np.pi)
 
 
+def _inverse_d_pair(om, w2, zw, sh, derivative):
+    """Real and imaginary parts of 1/d at ``u = omega +/- shift`` (the two travelling waves of Eqs. 1-4:
+    ``d = w2 - u^2 + i zw u``), and their frequency derivatives (None without ``derivative``); arrays broadcast."""
+    inv = []
+    for sign in (1.0, -1.0):
+        u = om + sign * sh
+        a = w2 - u * u
+        b = zw * u
+        q = 1.0 / (a * a + b * b)
+        inv.append((a * q, -b * q, u))
+    (pr, pi, pu), (mr, mi, mu) = inv
+    if not derivative:
+        return pr, pi, mr, mi, None, None
+    return pr, pi, mr, mi, _inverse_d_derivative(pr, pi, pu, zw), _inverse_d_derivative(mr, mi, mu, zw)
+
+
 def _sums(omega, r, t, slots, scale, names, derivative, chunk=2048):
     """Eqs. 1 and 3 summed over the given slots of each point's row: ``slots`` (P, K) slot indices (or None: all M
     slots; or the string "given": ``t`` holds the (P, K) slot constants of every point already), ``scale`` (P, K)
@@ -79,17 +95,7 @@ def _sums(omega, r, t, slots, scale, names, derivative, chunk=2048):
             ss = slots[sl]
             gather = lambda a: a[rr[:, None], ss]                      # noqa: E731
         w2, zw, sh = gather(t["w2"]), gather(t["zw"]), gather(t["shift"])
-        inv = []
-        for sign in (1.0, -1.0):
-            u = om[:, None] + sign * sh
-            a = w2 - u * u
-            b = zw * u
-            q = 1.0 / (a * a + b * b)
-            inv.append((a * q, -b * q, u))
-        (pr, pi, pu), (mr, mi, mu) = inv
-        if derivative:
-            dp = _inverse_d_derivative(pr, pi, pu, zw)
-            dm = _inverse_d_derivative(mr, mi, mu, zw)
+        pr, pi, mr, mi, dp, dm = _inverse_d_pair(om[:, None], w2, zw, sh, derivative)
         if isinstance(scale, tuple):                  # (per-panel factors (Np, M), panel of each point (P,))
             sc = scale[0][scale[1][sl]]
         else:
@@ -277,17 +283,7 @@ def _far_values(wheels, row, lo, hi, far, degree, derivative=False, chunk=64):
         r = row[sl]
         om = (2 * np.pi * (c[sl, None] + h[sl, None] * x[None, :]))[:, :, None]          # (n, J, 1)
         w2, zw, sh = (t[k][r][:, None, :] for k in ("w2", "zw", "shift"))                # (n, 1, M)
-        inv = []
-        for sign in (1.0, -1.0):
-            u = om + sign * sh
-            a = w2 - u * u
-            b = zw * u
-            q = 1.0 / (a * a + b * b)
-            inv.append((a * q, -b * q, u))
-        (pr, pi, pu), (mr, mi, mu) = inv
-        if derivative:
-            dp = _inverse_d_derivative(pr, pi, pu, zw)
-            dm = _inverse_d_derivative(mr, mi, mu, zw)
+        pr, pi, mr, mi, dp, dm = _inverse_d_pair(om, w2, zw, sh, derivative)
         # the far weights (n, M, 3) of Y11, Y31, Y33; Eq. 1 (Y11, Y33): i w (1/d+ + 1/d-),
         # Eq. 3 (Y31): w (1/d+ - 1/d-)
         w = np.stack([t[k][r] * far[sl] for k in ("w11", "w31", "w33")], axis=-1)
