@@ -44,9 +44,9 @@ from scipy import optimize, special
 
 from ..errors import ModelError
 from ..labels import STABLE
-from .runbank import Predictive, RunBank, log_weights, predictive
+from .runbank import Predictive, RunBank, log_weights, predictive, proposal_log_density
 from .scoring import LOG_LOSS_FLOOR
-from .uncertainty import CALIBRATED, UncertaintyModel, _truncnorm_logpdf
+from .uncertainty import CALIBRATED, UncertaintyModel
 
 __all__ = ["simulate_observed", "Likelihood", "log_weights_many", "MOVES", "MapFit", "PosteriorSample", "fit_map",
            "sample_posterior", "laplace_draws", "cross_validate",
@@ -102,13 +102,6 @@ def _log_jacobian(model, z):
     return np.sum(np.log(np.maximum(s * (1 - s), 1e-300)) + np.log(b[:, 1] - b[:, 0]), axis=-1)
 
 
-def _proposal_log_density(bank: RunBank, model: UncertaintyModel) -> np.ndarray:
-    """(E, S) log density the bank's calibrated inputs were drawn from (theta-independent)."""
-    if bank.log_proposal is not None:
-        return np.asarray(bank.log_proposal, float)
-    return sum(model.proposal_logpdf(inp, bank.inputs[inp]) for inp in CALIBRATED)
-
-
 def log_weights_many(bank: RunBank, model: UncertaintyModel, thetas, log_q: np.ndarray | None = None) -> np.ndarray:
     """Log importance weights (unnormalised) of the bank's samples at many theta at once.
 
@@ -132,19 +125,10 @@ def log_weights_many(bank: RunBank, model: UncertaintyModel, thetas, log_q: np.n
         (W, E, S) log weights.
     """
     th = np.atleast_2d(np.asarray(thetas, float))
-    lq = _proposal_log_density(bank, model) if log_q is None else log_q
+    lq = proposal_log_density(bank, model) if log_q is None else log_q
     lw = np.broadcast_to(-lq, (th.shape[0],) + lq.shape).copy()
     for inp, hyp in CALIBRATED.items():
-        x = np.asarray(bank.inputs[inp], float)[None]
-        t = th[:, model.index(hyp)][:, None, None]
-        e = model.inputs[inp]
-        if inp == "unobserved":
-            p = np.clip(t, 1e-12, 1 - 1e-12)
-            lw += np.where(x > 0.5, np.log(p), np.log1p(-p))
-        elif inp == "kh_scatter":
-            lw += _truncnorm_logpdf(x, 0.0, t, float(e["low"]), float(e["high"]))
-        else:
-            lw += _truncnorm_logpdf(x, t, float(e["sd"]), float(e["low"]), float(e["high"]))
+        lw += model.input_logpdf(inp, np.asarray(bank.inputs[inp], float)[None], th[:, model.index(hyp)][:, None, None])
     return lw
 
 
@@ -239,7 +223,7 @@ class Likelihood:
         object.__setattr__(self, "_B", B)
         stable = self.bank.modes.index(STABLE) if STABLE in self.bank.modes else -1
         object.__setattr__(self, "_S", (self.bank.code == stable).astype(np.float32))
-        object.__setattr__(self, "_LQ", _proposal_log_density(self.bank, self.model))
+        object.__setattr__(self, "_LQ", proposal_log_density(self.bank, self.model))
         G, F = _weight_features(self.bank, self.model, self._LQ)
         object.__setattr__(self, "_G", G)
         object.__setattr__(self, "_F", F)

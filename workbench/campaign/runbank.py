@@ -537,15 +537,31 @@ def log_weights(bank: RunBank, model: UncertaintyModel, theta) -> np.ndarray:
         (E, S) log weights.
     """
     theta = np.asarray(theta, float)
-    lw = np.zeros(bank.code.shape[:2])
+    lw = -proposal_log_density(bank, model)
     for inp, hyp in CALIBRATED.items():
-        x = bank.inputs[inp]
-        lw += model.input_logpdf(inp, x, theta[model.index(hyp)])
-        if bank.log_proposal is None:
-            lw -= model.proposal_logpdf(inp, x)
-    if bank.log_proposal is not None:
-        lw -= bank.log_proposal
+        lw = lw + model.input_logpdf(inp, bank.inputs[inp], theta[model.index(hyp)])
     return lw
+
+
+def proposal_log_density(bank: RunBank, model: UncertaintyModel) -> np.ndarray:
+    """(E, S) log density the bank's calibrated inputs were drawn from (independent of theta): the bank's own
+    ``log_proposal`` (a pooled bank) or the uncertainty model's proposal.
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs.
+    model : UncertaintyModel
+        The uncertainty model.
+
+    Returns
+    -------
+    numpy.ndarray
+        (E, S) log densities.
+    """
+    if bank.log_proposal is not None:
+        return np.asarray(bank.log_proposal, float)
+    return sum(model.proposal_logpdf(inp, bank.inputs[inp]) for inp in CALIBRATED)
 
 
 def normalised_weights(bank: RunBank, model: UncertaintyModel, theta) -> np.ndarray:

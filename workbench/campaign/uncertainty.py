@@ -299,8 +299,8 @@ class UncertaintyModel:
             A key of :data:`CALIBRATED`.
         x : array_like
             The input values (SI; 0/1 for ``unobserved``).
-        theta_value : float
-            The hyperparameter's value.
+        theta_value : float or array_like
+            The hyperparameter's value (an array broadcast against ``x``: many values at once).
 
         Returns
         -------
@@ -309,12 +309,13 @@ class UncertaintyModel:
         """
         e = self.inputs[name]
         x = np.asarray(x, float)
+        t = np.asarray(theta_value, float)
         if name == "unobserved":
-            p = float(np.clip(theta_value, 1e-12, 1 - 1e-12))
-            return np.where(x > 0.5, math.log(p), math.log(1 - p))
+            p = np.clip(t, 1e-12, 1 - 1e-12)
+            return np.where(x > 0.5, np.log(p), np.log(1 - p))
         if name == "kh_scatter":
-            return _truncnorm_logpdf(x, 0.0, float(theta_value), float(e["low"]), float(e["high"]))
-        return _truncnorm_logpdf(x, float(theta_value), float(e["sd"]), float(e["low"]), float(e["high"]))
+            return _truncnorm_logpdf(x, 0.0, t, float(e["low"]), float(e["high"]))
+        return _truncnorm_logpdf(x, t, float(e["sd"]), float(e["low"]), float(e["high"]))
 
     def proposal_logpdf(self, name: str, x) -> np.ndarray:
         """Log proposal density of a calibrated per-event input (what the run bank drew from).
