@@ -62,8 +62,8 @@ def register(sub) -> None:
 
 def check(args):
     """The options and the input files, before any work; returns the events, the wheel-load sample (None: the
-    shipped default), the uncertainty model (None: no calibration) and the modal model of one's own (None: the
-    shipped one), loaded."""
+    shipped default), the uncertainty model (None: no calibration), the modal test and the modal model of one's
+    own (None: the shipped ones), loaded."""
     from ..errors import OptionError
     from ..io import load_events, load_modal_test, load_wheel_loads, load_wheel_modes
     from ._options import work_size
@@ -87,10 +87,9 @@ def check(args):
     # bad files are refused now, not after the model runs
     events = None if args.events is None else load_events(args.events, **dialect)
     wheel_loads = None if args.wheel_loads is None else load_wheel_loads(args.wheel_loads, **dialect)
-    if args.modal_test is not None:
-        load_modal_test(args.modal_test)
+    modal_test = None if args.modal_test is None else load_modal_test(args.modal_test)
     wheel_modes = None if args.wheel_modes is None else load_wheel_modes(args.wheel_modes)
-    return events, wheel_loads, _uncertainty(args), wheel_modes      # a bad uncertainty file too
+    return events, wheel_loads, _uncertainty(args), modal_test, wheel_modes      # a bad uncertainty file too
 
 
 _LOCAL_SCHEDULERS = ("threads", "processes", "sync", "synchronous", "single-threaded")
@@ -124,12 +123,12 @@ def _uncertainty(args):
 
 def run(args) -> int:
     from ._options import output
-    events, wheel_loads, uncertainty, wheel_modes = check(args)
+    events, wheel_loads, uncertainty, modal_test, wheel_modes = check(args)
     with output(args, "validate") as out:
-        return _run(args, out, events, wheel_loads, uncertainty, wheel_modes)
+        return _run(args, out, events, wheel_loads, uncertainty, modal_test, wheel_modes)
 
 
-def _run(args, out, events, wheel_loads, uncertainty, wheel_modes=None) -> int:
+def _run(args, out, events, wheel_loads, uncertainty, modal_test=None, wheel_modes=None) -> int:
     import warnings
 
     from ..campaign.summary import headline_text
@@ -137,7 +136,7 @@ def _run(args, out, events, wheel_loads, uncertainty, wheel_modes=None) -> int:
     with warnings.catch_warnings():     # each warning is printed once: in the headline below (and in summary.md)
         warnings.simplefilter("ignore", ValidationWarning)
         res = validate(args.events if events is None else events, wheel_type=args.wheel_type, out=out,
-                       modal_model=args.modal_model, modal_test=args.modal_test, scheduler=args.scheduler,
+                       modal_model=args.modal_model, modal_test=modal_test, scheduler=args.scheduler,
                        n_creepage=args.n_creepage, wheel_loads=wheel_loads, load_method=args.load_method,
                        n_boot=args.n_boot, n_permutations=args.n_permutations,
                        on_bad="error" if args.strict else "warn", progress=not args.no_progress,

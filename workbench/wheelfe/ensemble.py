@@ -416,13 +416,14 @@ def ensemble_modes(ens: xr.Dataset, member: int, diameter: float | None = None) 
     # a mode with (almost) no motion at the contact: its modal mass there exceeds the squeal model's declared
     # range (workbench.ranges "modal_mass", 1e6 kg: a receptance residue psi^2/m below 1e-6 1/kg, 1e-4 of a
     # 100 kg squeal mode's); it adds nothing to the contact mobilities and is dropped, named in the attrs
-    heavy = keep & (1.0 / np.where(c != 0, c, 1.0) ** 2 > _MASS_MAX)
+    mass = 1.0 / np.where(keep, c, 1.0) ** 2
+    heavy = keep & (mass > _MASS_MAX)
     keep &= ~heavy
     labels, family = squeal_labels(ens)
     out = xr.Dataset(
         dict(frequency=("mode", f[keep], {"units": "Hz"}),
              damping_ratio=("mode", np.full(int(keep.sum()), np.nan), {"units": "1"}),
-             modal_mass=("mode", 1.0 / c[keep] ** 2, {"units": "kg"}),
+             modal_mass=("mode", mass[keep], {"units": "kg"}),
              psi=(("mode", "direction"), (phi / c[:, None])[keep], {"units": "1"})),
         coords=dict(mode=np.asarray(labels)[keep], direction=[1, 2, 3], n=("mode", ens.n.values[keep]),
                     family=("mode", np.asarray(family)[keep]), symmetry=("mode", ens.symmetry.values[keep]),
