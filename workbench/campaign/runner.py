@@ -234,10 +234,23 @@ def shifted_wheel_modes(diameter: float, slopes: Mapping[str, float] | None = No
         ``modal_model="shifted"``, ``slope_sources`` (``label: source``).
     """
     base = _base_modes() if base is None else base
-    given = {str(k): float(v) for k, v in (slopes or {}).items()}
     fe = fe_wear_slopes() if fe_slopes is True else ({} if fe_slopes is False else
                                                      {str(k): float(v) for k, v in fe_slopes.items()})
-    labels = [str(m) for m in base["mode"].values]
+    s, src = _mode_slopes([str(m) for m in base["mode"].values], slopes, fe)
+    ds = base.copy()
+    f = np.asarray(base["frequency"].values, dtype=float) + s * (float(diameter) - REFERENCE_DIAMETER)
+    if (f <= 0).any():
+        raise ModelError("diameter", f"shifting to {1e3 * float(diameter):.1f} mm makes a natural frequency "
+                                     "non-positive")
+    ds["frequency"] = ("mode", f, dict(base["frequency"].attrs))
+    ds["slope"] = ("mode", s, {"units": "Hz/m", "long_name": "frequency shift per metre of diameter"})
+    ds.attrs.update(diameter=float(diameter), modal_model="shifted", slope_sources="; ".join(src))
+    return ds.sortby("frequency")
+
+
+def _mode_slopes(labels, given, fe) -> tuple[np.ndarray, list[str]]:
+    """The slope [Hz/m] of each mode: ``given`` where finite, else the FE df/dD ``fe``, else 0; and its source."""
+    given = {str(k): float(v) for k, v in (given or {}).items()}
     s = np.zeros(len(labels))
     src = []
     for k, lab in enumerate(labels):
@@ -248,15 +261,7 @@ def shifted_wheel_modes(diameter: float, slopes: Mapping[str, float] | None = No
         else:
             how = "none (0)"
         src.append(f"{lab}: {how}")
-    ds = base.copy()
-    f = np.asarray(base["frequency"].values, dtype=float) + s * (float(diameter) - REFERENCE_DIAMETER)
-    if (f <= 0).any():
-        raise ModelError("diameter", f"shifting to {1e3 * float(diameter):.1f} mm makes a natural frequency "
-                                     "non-positive")
-    ds["frequency"] = ("mode", f, dict(base["frequency"].attrs))
-    ds["slope"] = ("mode", s, {"units": "Hz/m", "long_name": "frequency shift per metre of diameter"})
-    ds.attrs.update(diameter=float(diameter), modal_model="shifted", slope_sources="; ".join(src))
-    return ds.sortby("frequency")
+    return s, src
 
 
 def check_wheel_modes(wheel_modes: xr.Dataset | None, modal_model: str) -> None:
@@ -470,11 +475,8 @@ def _modal_arrays(d, opt: "_Options"):
         m = sm.at(d)
         return sm.labels, sm.n, m["frequency"], m["damping_ratio"], m["modal_mass"], m["psi"]
     base = _base_modes() if opt.wheel_modes is None else opt.wheel_modes
-    given = dict(opt.slopes)
-    fe = fe_wear_slopes() if opt.fe_slopes else {}
     labels = tuple(str(x) for x in base["mode"].values)
-    s = np.array([given[k] if k in given and np.isfinite(given[k]) else (fe[k] if k in fe and np.isfinite(fe[k])
-                                                                          else 0.0) for k in labels])
+    s, _ = _mode_slopes(labels, dict(opt.slopes), fe_wear_slopes() if opt.fe_slopes else {})
     f = base["frequency"].values.astype(float)[None, :] + s[None, :] * (d[:, None] - REFERENCE_DIAMETER)
     if (f <= 0).any():
         bad = d[(f <= 0).any(axis=1)][0]
