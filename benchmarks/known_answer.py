@@ -2,13 +2,15 @@
 (data/synthetic/model_campaign_events.csv).
 
 Calibrates the scored events on their TRUE modes (the file's column ``mode``), without the frequency-based
-assignment in between, with the model at the generator's hidden true hyperparameters as a comparison row; prints the
+assignment in between (default), or with ``--labels assigned`` as ``workbench validate`` does (the modes the
+assignment gives the events, and the runs labelled by the same assignment: the observation model), with the model at
+the generator's hidden true hyperparameters as a comparison row; prints the
 held-out scores, the posterior table with the truth and whether each 95 % interval covers it, how far the
 campaign's log likelihood moves along each parameter's prior 95 % range with the others at the posterior median (a
 parameter that moves it by less than about 2 nats is not informed by the campaign: its interval is the prior's, and
 "covered" says nothing), and how often the assignment of ``workbench validate`` agrees with the truth.
 
-    .venv/bin/python benchmarks/known_answer.py [--targeted] [--n-samples 64]
+    .venv/bin/python benchmarks/known_answer.py [--targeted] [--n-samples 64] [--labels true|assigned]
 """
 from __future__ import annotations
 
@@ -25,6 +27,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--targeted", action="store_true", help="add the targeted second run bank")
     ap.add_argument("--n-samples", type=int, default=64)
+    ap.add_argument("--labels", choices=("true", "assigned"), default="true",
+                    help="score the true modes (default) or the assigned ones through the observation model")
     a = ap.parse_args()
     from workbench import datasets
     from workbench.campaign.calibrated import calibrate_step, calibration_summary
@@ -47,15 +51,17 @@ def main() -> None:
     cov = sc[["diameter [m]", "wheel_load [N]"]].reset_index(drop=True)
     print(f"load average {os.getloadavg()}")
     t0 = time.perf_counter()
-    cal = calibrate_step(ev, true_modes, sc["frequency [Hz]"].to_numpy(float), model=um, covariates=cov,
+    labels = true_modes if a.labels == "true" else sc["assigned_mode"].astype(str).tolist()
+    cal = calibrate_step(ev, labels, sc["frequency [Hz]"].to_numpy(float), model=um, covariates=cov,
                          scheduler="processes", what_if=False, reference_theta=truth, n_samples=a.n_samples,
-                         targeted=a.targeted)
+                         targeted=a.targeted,
+                         assignment=None if a.labels == "true" else res.assigned.assignment)
     print(f"calibration {time.perf_counter() - t0:.1f} s; load average {os.getloadavg()}")
     print(calibration_summary(cal, True))
     t = cal.table.copy()
     t["truth"] = truth
     t["covered"] = (t["posterior_2.5%"] <= t["truth"]) & (t["truth"] <= t["posterior_97.5%"])
-    like = Likelihood(cal.bank, um, tuple(true_modes), sc["frequency [Hz]"].to_numpy(float))
+    like = Likelihood(cal.bank, um, tuple(labels), sc["frequency [Hz]"].to_numpy(float))
     med = cal.theta
     span = []
     for j, h in enumerate(um.hyper):
@@ -68,21 +74,21 @@ def main() -> None:
     from workbench.campaign.calibration import class_matrix, shrink_to_campaign
     from workbench.campaign.runbank import predictive
     cls = list(cal.classes)
-    y = np.array([cls.index(m) for m in true_modes])
+    y = np.array([cls.index(m) for m in labels])
     rows = np.arange(len(y))
-    print("\nwhere the held-out log-loss comes from (events whose mode no weighted sample of their bank produces get "
-          "the 1e-15 floor, 34.5 nats each):")
+    print("\nwhere the held-out log-loss comes from (raw estimates: events whose mode no weighted sample of their bank "
+          "produces get the 1e-15 floor, 34.5 nats each; the scores above are of the shrunk estimates, a = 1):")
     at_truth = predictive(cal.bank, um, truth, given_squeal=True)
-    for name, pred in (("calibrated (held-out)", cal.held_out), ("true hyperparameters", at_truth),
-                       ("calibrated, MC zeros shrunk (a = 1)", shrink_to_campaign(cal.held_out, 1.0)),
-                       ("truth, MC zeros shrunk (a = 1)", shrink_to_campaign(at_truth, 1.0))):
+    for name, pred in (("calibrated (held-out, shrunk: as scored)", cal.held_out),
+                       ("true hyperparameters, raw", at_truth),
+                       ("true hyperparameters, shrunk (a = 1): as scored", shrink_to_campaign(at_truth, 1.0))):
         P = class_matrix(pred, cls)
         p = np.clip(P[rows, y], 1e-15, 1)
         z = p < 1e-6
         print(f"  {name}: {z.sum()} events at P < 1e-6 contribute {-np.log(p[z]).sum() / len(p):.3f} of the mean "
               f"log-loss {-np.log(p).mean():.3f}; the other {len(p) - z.sum()} events average "
               f"{-np.log(p[~z]).mean():.3f} nats; modes at P < 1e-6: "
-              f"{sorted(set(np.array(true_modes)[z]))}; accuracy {np.mean(P.argmax(axis=1) == y):.3f}")
+              f"{sorted(set(np.array(labels)[z]))}; accuracy {np.mean(P.argmax(axis=1) == y):.3f}")
     print(t[["parameter", "truth", "posterior_median", "posterior_2.5%", "posterior_97.5%", "covered",
              "moved", "dlogL_prior_range", "informed"]].to_string())
 

@@ -188,3 +188,30 @@ def test_errors(shipped, make_events):
     with pytest.raises(ModelError, match="wheel_type"):
         assign_modes(ok.drop_vars("wheel_type"), TABLE2)
     assert assign_modes(ok.drop_vars("wheel_type"), TABLE2, wheel_type=None).events.sizes["event"] == 200
+
+
+def test_label_frequencies_reproduces_the_decisions(shipped, shipped_fit):
+    """The observation model applied to the assigned events themselves returns their decisions: the same fitted
+    mixture, the same rule (argmax, |z| > z_max to every mode, probability < min_probability)."""
+    from workbench.campaign.assignment import UNASSIGNED, label_frequencies
+    ds = shipped_fit.events
+    got = label_frequencies(shipped_fit, ds["frequency"].values, ds["diameter"].values)
+    want = np.where(ds["unassigned"].values, UNASSIGNED, ds["assigned_mode"].values.astype(str))
+    assert (got == want).all()
+    # broadcasting over a grid of runs, NaN = no squeal
+    comp = shipped_fit.components.set_index("mode")
+    f = np.array([[comp.loc["(2,C)", "f916 [Hz]"], np.nan, 5990.0]])
+    lab = label_frequencies(shipped_fit, f, np.array([[0.916]]))
+    assert lab.shape == (1, 3) and lab[0, 0] == "(2,C)" and lab[0, 1] == "" and lab[0, 2] == UNASSIGNED
+    # on the (2,C) line at a worn diameter: still (2,C), whatever mode the model says it is
+    d = 0.880
+    on_line = comp.loc["(2,C)", "f916 [Hz]"] + comp.loc["(2,C)", "slope [Hz/m]"] * (d - 0.916)
+    assert label_frequencies(shipped_fit, on_line, d) == "(2,C)"
+    # widened lines without the background (the observation model of a model run): 5 sigma_k off the line is no
+    # fit for the events' rule, but the line's label with 25 Hz of model scatter
+    s = comp.loc["(2,C)", "sigma [Hz]"]
+    off = on_line + 5.0 * s
+    assert label_frequencies(shipped_fit, off, d) == UNASSIGNED
+    assert label_frequencies(shipped_fit, off, d, 25.0, background=False) == "(2,C)"
+    with pytest.raises(ModelError, match="frequency_sd"):
+        label_frequencies(shipped_fit, off, d, -1.0)

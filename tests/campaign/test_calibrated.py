@@ -79,3 +79,40 @@ def test_calibrate_step_targeted(tmp_path, monkeypatch):
     assert "targeted bank" in cal.timings
     assert np.median(cal.ess_final) > np.median(cal.ess_broad)
     assert "broad + targeted" in calibration_summary(cal, True)
+
+
+@pytest.mark.slow
+def test_known_answer_through_the_assignment(tmp_path, monkeypatch):
+    """Issue 12's known answer as ``workbench validate`` computes it: the campaign the squeal model generated, its
+    modes assigned from the frequencies, the runs labelled by the same assignment (the observation model), 64
+    samples per event.  The calibrated model's held-out log-loss is below both baselines', and the model run at the
+    generator's hidden true hyperparameters (on the same bank) lies inside the calibrated model's 95 % bootstrap
+    interval.  (Accuracy cannot beat the majority on a campaign of this model: it makes (2,C) the most probable
+    mode of almost every event; docs/architecture.md.)"""
+    import importlib.util
+
+    from workbench.campaign.calibrated import calibrate_step
+    from workbench.campaign.uncertainty import load_uncertainty
+    from workbench.campaign.validate import validate
+    monkeypatch.setenv("WORKBENCH_CACHE_DIR", str(tmp_path / "cache"))
+    spec = importlib.util.spec_from_file_location("gen", datasets.DATA_DIR / "synthetic" / "generate_model_campaign.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    um = load_uncertainty()
+    truth = np.array([gen.TRUTH[n] for n in um.names])
+    res = validate(datasets.path("synthetic/model_campaign_events.csv"), progress=False, calibrate=False,
+                   n_boot=200, n_permutations=99)
+    sc = res.scored.scored
+    pos = {e: i for i, e in enumerate(res.selected.ids)}
+    ev = res.selected.events.isel(event=[pos[e] for e in sc["event_id"].astype(str)])
+    cal = calibrate_step(ev, sc["assigned_mode"].astype(str).tolist(), sc["frequency [Hz]"].to_numpy(float),
+                         model=um, classes=res.scored.classes,
+                         covariates=sc[["diameter [m]", "wheel_load [N]"]].reset_index(drop=True), mcmc=False,
+                         n_boot=500, n_permutations=99, what_if=False, sobol_rows=1024, reference_theta=truth,
+                         assignment=res.assigned.assignment)
+    S = cal.report.scores
+    ll = S[S["score"] == "log_loss"].set_index("model")
+    model = ll.loc["model"]
+    assert model["estimate"] < ll.loc["majority", "estimate"] and model["estimate"] < ll.loc["logistic", "estimate"]
+    assert model["ci_low"] <= ll.loc["true hyperparameters", "estimate"] <= model["ci_high"]
+    assert any(n.startswith("observation model") for n in cal.notes)

@@ -117,3 +117,42 @@ def test_distributed_address_gives_the_sync_bank(model, tmp_path, monkeypatch):
         b = build_run_bank(ev, model, n_samples=16, scheduler=lc.scheduler_address, cache=False, chunk_rows=8)
     assert b.modes == ref.modes
     np.testing.assert_array_equal(b.code, ref.code)
+
+
+def test_observation_bank_labels_runs_by_the_assignment(model):
+    """A run is labelled by the campaign's assignment from its squeal frequency: the fake model's mode "a" at
+    3000 Hz lands on the line of a mode at 3000 Hz, its "b" at 4000 Hz on the other line, a run at a frequency no
+    line fits becomes "unassigned", stable runs stay stable; frequencies and inputs are untouched."""
+    import pandas as pd
+    import xarray as xr
+
+    from workbench.campaign.assignment import UNASSIGNED, ModeAssignment
+    from workbench.campaign.runbank import observation_bank
+    bank = _fake_bank(model, E=6, S=8)
+    code = bank.code.copy()
+    freq = bank.frequency.copy()
+    code[0, 0, :] = 3                                     # stable
+    freq[0, 0, :] = np.nan
+    freq[1, 1, :] = 3600.0                                # a squeal between the two lines
+    bank = RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, bank.modes, code, freq, bank.inputs,
+                   bank.creepage)
+    comp = pd.DataFrame({"mode": ["(4,1)", "(2,C)"], "f916 [Hz]": [3000.0, 4000.0], "slope [Hz/m]": [0.0, 0.0],
+                         "sigma [Hz]": [5.0, 5.0], "weight": [0.5, 0.49]})
+    ev = xr.Dataset(attrs=dict(reference_diameter=0.916, z_max=4.0, min_probability=0.9, background_weight=0.01,
+                               background_log_density=-np.log(5500.0)))
+    seen = observation_bank(bank, ModeAssignment(ev, comp))
+    assert seen.modes == ("(4,1)", "(2,C)", UNASSIGNED, "stable")
+    lab = np.array(seen.modes, dtype=object)[seen.code]
+    want = np.where(freq == 3000.0, "(4,1)", np.where(freq == 4000.0, "(2,C)", UNASSIGNED))
+    want[0, 0, :] = "stable"
+    assert (lab == want).all()
+    assert np.array_equal(seen.frequency, bank.frequency, equal_nan=True) and seen.inputs is bank.inputs
+    # a model frequency 30 Hz off a 5 Hz line: no fit by the events' rule, the line's label once the line is
+    # widened by the likelihood's 25 Hz scatter (|z| = 30 / 25.5 = 1.2)
+    freq[2, 2, :] = 3030.0
+    off = RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, bank.modes, code, freq, bank.inputs,
+                  bank.creepage)
+    a = ModeAssignment(ev, comp)
+    assert observation_bank(off, a).modes[observation_bank(off, a).code[2, 2, 0]] == UNASSIGNED
+    assert observation_bank(off, a, 25.0).modes[observation_bank(off, a, 25.0).code[2, 2, 0]] == "(4,1)"
+    assert observation_bank(off, a, 25.0).modes[observation_bank(off, a, 25.0).code[1, 1, 0]] == UNASSIGNED

@@ -60,10 +60,11 @@ from ..errors import DataError, ModelError, Problem
 from ..squeal.stability import SQUEAL_BAND
 
 __all__ = ["assign_modes", "candidate_modes", "compare_assignment", "select_events", "ModeAssignment",
-           "AssignmentWarning", "REFERENCE_DIAMETER", "CONTINUATION"]
+           "AssignmentWarning", "label_frequencies", "REFERENCE_DIAMETER", "CONTINUATION", "UNASSIGNED"]
 
 REFERENCE_DIAMETER = float(paper.get("wheel.diameter"))   # m, the modal-test wheel of type A (Table 2)
 CONTINUATION = (0.005, 0.010, 0.020, 0.040)                # m, diameter windows of the staged initialisation
+UNASSIGNED = "unassigned"                                  # label_frequencies: no fit or ambiguous
 _LOG2PI = math.log(2.0 * math.pi)
 _MM = 1e3                                                  # internal diameter scale: mm per m
 
@@ -441,8 +442,9 @@ def _events_dataset(sel: xr.Dataset, modes, fit: _Fit, dec: _Decision, z_max, mi
 
 
 def _fit_info(fit: _Fit, dec: _Decision, objs, pri: _Priors, wheel_type, reference_diameter, z_max,
-              min_probability) -> dict:
-    return dict(iterations=int(fit.iterations), iterations_total=int(fit.total), converged=int(fit.converged),
+              min_probability, log_u) -> dict:
+    return dict(background_log_density=float(log_u),
+                iterations=int(fit.iterations), iterations_total=int(fit.total), converged=int(fit.converged),
                 log_likelihood=float(fit.log_likelihood), log_posterior=float(fit.log_posterior),
                 n_events=int(dec.best.size), n_unassigned=int(dec.unassigned.sum()),
                 n_no_fit=int(dec.no_fit.sum()), n_ambiguous=int(dec.ambiguous.sum()),
@@ -575,12 +577,79 @@ def assign_modes(
     log_u = -math.log(hi - lo) if background else -np.inf
     fit, objs = _best_fit(f, x, pri, sigma_prior, log_u, continuation, max_iter, tol)
     dec = _decide(fit, len(modes), z_max, min_probability)
-    info = _fit_info(fit, dec, objs, pri, wheel_type, reference_diameter, z_max, min_probability)
+    info = _fit_info(fit, dec, objs, pri, wheel_type, reference_diameter, z_max, min_probability, log_u)
     ds = _events_dataset(sel, modes, fit, dec, z_max, min_probability)
     ds.attrs.update(info)
     comp = _components_table(fit, dec, pri)
     comp.attrs.update(info)
     return ModeAssignment(ds, comp)
+
+
+def label_frequencies(assignment: ModeAssignment, frequency, diameter, frequency_sd: float = 0.0,
+                      background: bool = True) -> np.ndarray:
+    """The label the assignment's decision rule gives a squeal at a frequency and diameter: its observation model.
+
+    A campaign's modes are not observed; they are the labels :func:`assign_modes` gives the measured (frequency,
+    diameter) pairs.  A squeal the model predicts is observed the same way: this function applies the *fitted*
+    mixture (the components' lines, sigmas and weights, the background) and the *same* decision rule (module doc)
+    to any (frequency, diameter), so that the model's predictions and the campaign are compared in one label space.
+    Applied to the assigned events themselves it returns their ``assigned_mode`` (``unassigned`` where they are).
+
+    ``frequency_sd`` is the scatter of a recorded squeal frequency about the given one (for a model run: the
+    calibration's sigma_f between the model's crossing frequency and the campaign's): each line's variance becomes
+    ``sigma_k^2 + frequency_sd^2`` in the posterior and in |z| (the mixture's components convolved with that normal
+    scatter), so that a model frequency a few sigma_k off the campaign's line -- the FE's wear-slope error, a modal
+    frequency error -- keeps the line's label and the misfit is left to the likelihood's frequency term.
+    ``background=False`` leaves the uniform background component out of the posterior: it stands for events that
+    the lines do not explain, which for a model run is what the |z| rule decides (with the background, the widened
+    line of a mode with a few events is "ambiguous" against it even at its centre).
+
+    Parameters
+    ----------
+    assignment : ModeAssignment
+        The fit (:func:`assign_modes`).
+    frequency : array_like
+        Squeal frequencies [Hz] (any shape; NaN: no squeal).
+    diameter : array_like
+        Wheel diameters [m], broadcastable to ``frequency``.
+
+    frequency_sd : float
+        Scatter [Hz] of the recorded frequency about ``frequency`` (0: the rule applied to ``frequency`` itself).
+    background : bool
+        Keep the fitted background component in the posterior (True: exactly the events' rule).
+
+    Returns
+    -------
+    numpy.ndarray
+        str labels, the shape of the broadcast inputs: a candidate mode, :data:`UNASSIGNED` (no fit or ambiguous)
+        or ``""`` where the frequency is NaN.
+    """
+    comp, info = assignment.components, assignment.events.attrs
+    if "background_log_density" not in info:
+        raise ModelError("assignment", "made by an older version (no background_log_density in its attrs); rerun "
+                                       "assign_modes")
+    f, d = np.broadcast_arrays(np.asarray(frequency, float), np.asarray(diameter, float))
+    shape = f.shape
+    f, x = f.ravel(), (d.ravel() - float(info["reference_diameter"])) * _MM
+    a = comp["f916 [Hz]"].to_numpy(float)
+    b = comp["slope [Hz/m]"].to_numpy(float) / _MM
+    if not (np.isfinite(frequency_sd) and frequency_sd >= 0):
+        raise ModelError("frequency_sd", f"must be >= 0 Hz, got {frequency_sd!r}")
+    s2 = comp["sigma [Hz]"].to_numpy(float) ** 2 + float(frequency_sd) ** 2
+    w = np.append(comp["weight"].to_numpy(float), float(info["background_weight"]) if background else 0.0)
+    ok = np.isfinite(f)
+    out = np.full(f.size, "", dtype=object)
+    if ok.any():
+        with np.errstate(divide="ignore"):
+            r, _, e = _estep(f[ok], x[ok], a, b, s2, w, float(info["background_log_density"]))
+        K = a.size
+        p = r[:, :K]
+        best = p.argmax(axis=1)
+        no_fit = (np.abs(e) / np.sqrt(s2)[None, :]).min(axis=1) > float(info["z_max"])
+        ambiguous = p[np.arange(best.size), best] < float(info["min_probability"])
+        labels = np.asarray(comp["mode"].astype(str).tolist() + [UNASSIGNED], dtype=object)
+        out[ok] = labels[np.where(no_fit | ambiguous, K, best)]
+    return out.reshape(shape)
 
 
 def compare_assignment(assignment: ModeAssignment | xr.Dataset, truth=None) -> dict:

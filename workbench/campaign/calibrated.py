@@ -3,10 +3,15 @@
 :func:`calibrate_step` takes the selected and assigned events (steps 1-2 of :mod:`.validate`) and
 
 1. builds the run bank of the modelled, assigned events (:mod:`.runbank`: the squeal model once per event and
-   input sample of the uncertainty model's proposal, cached on disk);
+   input sample of the uncertainty model's proposal, cached on disk) and, given the campaign's mode assignment,
+   labels every run's squeal by it from its frequency (:func:`.runbank.observation_bank`: the observation model,
+   each line widened by sigma_f), so that the model is fitted and scored in the label space of the campaign;
 2. fits the hyperparameters to the assigned modes and frequencies (:mod:`.calibration`: MAP + Laplace, then emcee
    unless ``mcmc=False``) and tabulates the posterior per parameter;
-3. cross-validates: K-fold held-out posterior-predictive probabilities on the baselines' folds, scored with
+3. cross-validates: K-fold held-out posterior-predictive probabilities on the baselines' folds (each Monte Carlo
+   estimate shrunk towards the fold fit's campaign share with one Dirichlet pseudo-draw,
+   :func:`.calibration.shrink_to_campaign`, so that a mode none of an event's ~10 effective samples produces is not
+   scored as excluded; the raw estimates' log-loss is stated in the notes), scored with
    ``scoring.score_all`` against the majority and logistic baselines and the forward model of today (a comparison
    row ``forward``), with the same paired bootstrap intervals;
 4. says per observed mode what the calibrated model cannot explain (events whose held-out probability of their
@@ -34,6 +39,7 @@ from ..errors import ModelError
 from ..labels import STABLE
 from .calibration import (
     DEFAULT_FREQUENCY_SD,
+    MC_PSEUDOCOUNT,
     Likelihood,
     MapFit,
     PosteriorSample,
@@ -44,9 +50,10 @@ from .calibration import (
     posterior_predictive,
     posterior_table,
     sample_posterior,
+    shrink_to_campaign,
     sobol_indices,
 )
-from .runbank import Predictive, RunBank, build_run_bank
+from .runbank import Predictive, RunBank, build_run_bank, observation_bank
 from .scoring import ScoreReport, ScoringWarning, score_all, stratified_folds
 from .summary import score_of
 from .uncertainty import UncertaintyModel, load_uncertainty
@@ -189,6 +196,38 @@ def mass_needed(bank: RunBank, mode: str, events: np.ndarray, factors=(1.0, 0.5,
     return float("nan")
 
 
+def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top: int = 4) -> str:
+    """One sentence: how many squealing runs the assignment labels differently from the model, and the main flows.
+
+    Parameters
+    ----------
+    bank : RunBank
+        The runs with the model's mode labels.
+    seen : RunBank
+        The same runs labelled by the assignment (:func:`.runbank.observation_bank`).
+    frequency_sd : float
+        The line widening [Hz] it used.
+    top : int
+        Flows named.
+
+    Returns
+    -------
+    str
+    """
+    from ..labels import base_mode
+    squeal = bank.code != bank.modes.index(STABLE)
+    model = np.array([base_mode(m) for m in bank.modes], dtype=object)[bank.code[squeal]]
+    label = np.array(seen.modes, dtype=object)[seen.code[squeal]]
+    moved = model != label
+    flows = pd.Series([f"{a} -> {b}" for a, b in zip(model[moved], label[moved])]).value_counts()
+    named = "; ".join(f"{k} {v / max(squeal.sum(), 1):.1%}" for k, v in flows.head(top).items())
+    return (f"observation model: the runs' squeals labelled by the campaign's mode assignment from their frequency "
+            f"and diameter, each line widened by sigma_f = {frequency_sd:g} Hz (scores in the assignment's label "
+            f"space); {moved.mean() if moved.size else 0:.1%} of "
+            f"the {int(squeal.sum())} squealing (event, sample, creepage) cells get a label other than the "
+            f"model's mode" + (f" ({named})" if named else ""))
+
+
 def _cannot_explain(bank, observed, held, classes, what_if: bool) -> pd.DataFrame:
     obs = np.asarray(observed, dtype=object)
     rows = []
@@ -223,7 +262,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                    n_permutations: int = 999, frequency_sd: float | None = DEFAULT_FREQUENCY_SD,
                    cache: bool = True, what_if: bool = True, sobol_rows: int = 8192,
                    reference_theta=None, moves: str = "de-snooker", init: str = "laplace",
-                   targeted: bool = False, n_targeted: int | None = None) -> CalibrationResult:
+                   targeted: bool = False, n_targeted: int | None = None,
+                   assignment=None, pseudocount: float | None = MC_PSEUDOCOUNT) -> CalibrationResult:
     """Calibrate the uncertainty model to a campaign and score it on held-out events (module doc).
 
     Parameters
@@ -278,6 +318,17 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         combined bank (balance heuristic, :mod:`.proposal`); it costs a second run bank.
     n_targeted : int, optional
         Samples per event of the targeted bank (default ``n_samples``).
+    assignment : ModeAssignment, optional
+        The campaign's mode assignment that made ``observed``.  Given, every run of the bank is labelled by it from
+        its squeal frequency (:func:`.runbank.observation_bank`: the observation model), so that the fit, the
+        held-out predictions and the scores compare the model and the campaign in the assignment's label space;
+        None: the model's own mode labels (right when ``observed`` are true modes, e.g. of a model-generated
+        campaign).
+    pseudocount : float or None
+        Dirichlet strength of the Monte Carlo shrinkage of every prediction of the calibrated model (held-out,
+        fitted, at ``reference_theta``; :func:`.calibration.shrink_to_campaign`, default 1): an event's mode that
+        none of its weighted samples produces but other events' samples do gets a small probability instead of the
+        raw estimate's Monte Carlo 0.  None: the raw importance-sampling estimates.
 
     Returns
     -------
@@ -304,7 +355,9 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     if targeted:
         from .proposal import build_targeted_bank
         t1 = time.perf_counter()
-        like0 = Likelihood(bank, um, obs, f, frequency_sd)
+        like0 = Likelihood(bank if assignment is None else
+                           observation_bank(bank, assignment, 0.0 if frequency_sd is None else frequency_sd), um,
+                           obs, f, frequency_sd)
         fit0 = fit_map(like0, seed=seed)
         draws0, _ = laplace_draws(like0, fit0, 256, seed=seed)
         t["first fit"] = time.perf_counter() - t1
@@ -312,6 +365,12 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         bank, _ = build_targeted_bank(events, um, broad, draws0, n_samples=n_targeted, seed=seed + 1,
                                       scheduler=scheduler, cache=cache)
         t["targeted bank"] = time.perf_counter() - t1
+    seen = None
+    if assignment is not None:
+        sd = 0.0 if frequency_sd is None else float(frequency_sd)
+        observed_bank = observation_bank(bank, assignment, sd)
+        seen = relabel_summary(bank, observed_bank, sd)
+        bank = observed_bank
     like = Likelihood(bank, um, obs, f, frequency_sd)
     n_steps = (3000 if targeted else 1500) if n_steps is None else int(n_steps)
     t1 = time.perf_counter()
@@ -333,10 +392,13 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     table = posterior_table(um, draws, method)
     sel = np.random.default_rng(seed).choice(len(draws), size=min(32, len(draws)), replace=False)
     fitted = posterior_predictive(bank, um, draws[sel])
+    if pseudocount is not None:
+        fitted = shrink_to_campaign(fitted, pseudocount)
     t2 = time.perf_counter()
     y = np.array([classes.index(o) for o in obs])
     folds = stratified_folds(y, n_splits, seed)
-    held, _ = cross_validate(bank, um, obs, folds, frequency=f, frequency_sd=frequency_sd, seed=seed)
+    held, _, held_raw = cross_validate(bank, um, obs, folds, frequency=f, frequency_sd=frequency_sd, seed=seed,
+                             pseudocount=pseudocount)
     t["cross-validation"] = time.perf_counter() - t2
     Pcv = class_matrix(held, classes)
     warn, notes = [], []
@@ -347,6 +409,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     if reference_theta is not None:
         from .runbank import predictive
         ref = predictive(bank, um, np.asarray(reference_theta, float), given_squeal=True)
+        if pseudocount is not None:
+            ref = shrink_to_campaign(ref, pseudocount)
         comparisons["true hyperparameters"] = class_matrix(ref, classes)
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -385,7 +449,16 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     notes.append(f"run bank: {broad.code.shape[0]} events x {broad.n_samples} input samples x "
                  f"{broad.creepage.size} creepages; "
                  f"{'read from the cache' if broad.elapsed_s == 0 else f'{broad.elapsed_s:.0f} s'}")
-    if bank is not broad:
+    if seen is not None:
+        notes.append(seen)
+    if pseudocount is not None:
+        from .scoring import log_loss
+        raw_ll = log_loss(np.array(obs, dtype=object), class_matrix(held_raw, classes), classes)
+        notes.append(f"Monte Carlo shrinkage: every prediction of the calibrated model is its importance-sampling "
+                     f"estimate shrunk towards the model's campaign share with {pseudocount:g} pseudo-draw(s) "
+                     f"(Dirichlet posterior mean given the event's Kish ESS; no observed mode enters it); the held-"
+                     f"out log-loss of the raw estimates would be {raw_ll:.3f} nats")
+    if bank.code.shape[1] != broad.code.shape[1]:
         notes.append(f"targeted second bank: {bank.n_samples - broad.n_samples} samples per event from the "
                      "posterior-predictive proposal of a first fit, combined with the broad bank by the balance "
                      f"heuristic; Kish ESS at the calibrated theta: median {np.median(ess_broad):.1f} of "

@@ -51,10 +51,13 @@ from .uncertainty import CALIBRATED, UncertaintyModel
 __all__ = ["simulate_observed", "Likelihood", "log_weights_many", "MOVES", "MapFit", "PosteriorSample", "fit_map",
            "sample_posterior", "laplace_draws", "cross_validate",
            "posterior_table", "sobol_indices", "to_unconstrained", "from_unconstrained", "DEFAULT_FREQUENCY_SD",
-           "class_matrix", "shrink_to_campaign"]
+           "class_matrix", "shrink_to_campaign", "MC_PSEUDOCOUNT"]
 
 #: Campaign frequency scatter about the model's crossing frequency [Hz] (module doc).
 DEFAULT_FREQUENCY_SD = 25.0
+#: Dirichlet strength of the Monte Carlo shrinkage of the calibrated predictions (:func:`shrink_to_campaign`):
+#: one pseudo-draw at the campaign share, declared before it was scored (the known-answer benchmark's diagnostic).
+MC_PSEUDOCOUNT = 1.0
 
 
 def to_unconstrained(model: UncertaintyModel, theta) -> np.ndarray:
@@ -709,15 +712,17 @@ def posterior_predictive(bank: RunBank, model: UncertaintyModel, draws: np.ndarr
     return Predictive(bank.modes, P, np.sqrt(var), ess, mf, np.median(np.atleast_2d(draws), axis=0))
 
 
-def shrink_to_campaign(pred: Predictive, pseudocount: float = 1.0) -> Predictive:
-    """Treat each event's Monte Carlo estimate as ``ess`` effective counts and shrink it towards the campaign share.
+def shrink_to_campaign(pred: Predictive, pseudocount: float = 1.0, share=None) -> Predictive:
+    """The Monte Carlo estimate of each event's mode probabilities, shrunk towards the campaign share.
 
     ``P'_im = (n_i P_im + a pi_m) / (n_i + a)`` with ``n_i`` the event's Kish ESS, ``a`` the pseudocount and
-    ``pi_m`` the mean of ``P_im`` over the events: the posterior mean of the event's mode probabilities under a
-    Dirichlet prior of strength ``a`` centred on the campaign share (Gelman et al., *Bayesian Data Analysis*,
-    3rd ed., Sec. 3.4).  A mode that no weighted sample of the event produces but other events' samples do gets a
-    probability of order ``a pi_m / n_i`` instead of 0; a mode no sample of any event produces stays at 0.  A
-    diagnostic of Monte Carlo error in the scores, not part of the calibration.
+    ``pi_m`` the model's campaign share (default the mean of ``P_im`` over the events): the posterior mean of the
+    event's mode probabilities under a Dirichlet prior of strength ``a`` centred on the campaign share, given
+    ``n_i`` effective draws of the event's dominant mode (Gelman et al., *Bayesian Data Analysis*, 3rd ed.,
+    Sec. 3.4).  A mode that no weighted sample of the event produces but other events' samples do gets a
+    probability of order ``a pi_m / n_i`` instead of 0 -- the raw estimate's 0 is Monte Carlo error, not the model
+    excluding the mode; a mode no sample of any event produces stays at 0.  The calibrated model's predictions
+    use it with ``a = 1`` (:data:`MC_PSEUDOCOUNT`); it uses no observed mode.
 
     Parameters
     ----------
@@ -725,6 +730,9 @@ def shrink_to_campaign(pred: Predictive, pseudocount: float = 1.0) -> Predictive
         Predictive probabilities (e.g. the held-out ones).
     pseudocount : float
         The Dirichlet prior's strength a (>= 0).
+    share : array_like, optional
+        (M,) the campaign share pi over ``pred.modes`` (default the mean of ``pred.probability`` over its events;
+        the cross-validation passes each fold's share over all events at the fold's fit).
 
     Returns
     -------
@@ -734,7 +742,9 @@ def shrink_to_campaign(pred: Predictive, pseudocount: float = 1.0) -> Predictive
     a = float(pseudocount)
     if not a >= 0:
         raise ModelError("pseudocount", f"must be >= 0, got {pseudocount!r}")
-    pi = pred.probability.mean(axis=0)
+    pi = pred.probability.mean(axis=0) if share is None else np.asarray(share, float)
+    if pi.shape != (pred.probability.shape[1],):
+        raise ModelError("share", f"need {pred.probability.shape[1]} values (one per mode), got shape {pi.shape}")
     n = np.asarray(pred.ess, float)[:, None]
     P = (n * pred.probability + a * pi[None, :]) / (n + a)
     return Predictive(pred.modes, P, pred.se, pred.ess, pred.mode_frequency, pred.theta)
@@ -778,7 +788,8 @@ def posterior_table(model: UncertaintyModel, draws: np.ndarray, method: str) -> 
 # ------------------------------------------------------------------------------------------------ CV
 def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, frequency=None,
                    frequency_sd=DEFAULT_FREQUENCY_SD, n_draws: int = 16, n_starts: int = 4,
-                   seed: int = 0) -> tuple[Predictive, list[MapFit]]:
+                   seed: int = 0, pseudocount: float | None = None
+                   ) -> tuple[Predictive, list[MapFit], Predictive]:
     """Held-out predictive probabilities: MAP + Laplace on the training folds, predict the held-out fold.
 
     Parameters
@@ -802,16 +813,22 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
         Optimiser starts per fold.
     seed : int
         Seed.
+    pseudocount : float or None
+        Shrink each held-out fold's Monte Carlo estimates towards the fold fit's campaign share (its posterior
+        predictive averaged over all events, which uses the training folds' modes only) with this Dirichlet
+        strength (:func:`shrink_to_campaign`); None: the raw importance-sampling estimates.
 
     Returns
     -------
     tuple
-        (:class:`Predictive` of every event from the fold that held it out, the per-fold fits).
+        (:class:`Predictive` of every event from the fold that held it out, the per-fold fits, the same predictions
+        before the shrinkage -- the raw estimates, identical to the first without ``pseudocount``).
     """
     folds = np.asarray(folds)
     obs = np.asarray(observed, dtype=object)
     E, M = bank.code.shape[0], len(bank.modes)
     P, se, ess, mf = np.zeros((E, M)), np.zeros((E, M)), np.zeros(E), np.full((E, M), np.nan)
+    raw = np.zeros((E, M))
     fits = []
     f = None if frequency is None else np.asarray(frequency, float)
     for k in np.unique(folds):
@@ -821,9 +838,16 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
         fit = fit_map(like, n_starts=n_starts, seed=seed + int(k))
         fits.append(fit)
         draws, _ = laplace_draws(like, fit, n_draws, seed=seed + int(k))
-        pp = posterior_predictive(bank.subset(np.flatnonzero(test)), model, draws)
+        if pseudocount is None:
+            pp = posterior_predictive(bank.subset(np.flatnonzero(test)), model, draws)
+            raw[test] = pp.probability
+        else:
+            every = posterior_predictive(bank, model, draws)
+            pp = shrink_to_campaign(every, pseudocount).subset(np.flatnonzero(test))
+            raw[test] = every.probability[test]
         P[test], se[test], ess[test], mf[test] = pp.probability, pp.se, pp.ess, pp.mode_frequency
-    return Predictive(bank.modes, P, se, ess, mf, np.median([f_.theta for f_ in fits], axis=0)), fits
+    theta = np.median([f_.theta for f_ in fits], axis=0)
+    return Predictive(bank.modes, P, se, ess, mf, theta), fits, Predictive(bank.modes, raw, se, ess, mf, theta)
 
 
 # ------------------------------------------------------------------------------------------------ Sobol indices

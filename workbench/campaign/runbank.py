@@ -52,7 +52,7 @@ from ..squeal import SQUEAL_BAND
 from .uncertainty import CALIBRATED, UncertaintyModel
 
 __all__ = ["RunBank", "Predictive", "build_run_bank", "predictive", "bank_batch", "draw_inputs", "kish_ess",
-           "unobserved_labels", "cache_dir", "BANK_VERSION"]
+           "unobserved_labels", "cache_dir", "observation_bank", "BANK_VERSION"]
 
 BANK_VERSION = 1
 _SCALARS = ("kh_exponent", "kh_scatter", "mu0", "contact_offset", "mode_0C_mass", "unobserved", "k_s", "speed")
@@ -340,6 +340,51 @@ class RunBank:
                        None if self.log_proposal is None else self.log_proposal[k])
 
 
+def observation_bank(bank: RunBank, assignment, frequency_sd: float = 0.0) -> RunBank:
+    """The bank as the campaign would have recorded it: each run's squeal labelled by the campaign's assignment.
+
+    The campaign's modes are labels that the mode assignment (``assignment.assign_modes``) gives to measured
+    (frequency, diameter) pairs, and the modal test behind it sees only the Table 2 modes.  The model names the
+    mode its loop gain attributes a crossing to, which may be a mode the modal test never reports (an unobserved
+    (n,R)#2 FE mode) or a mode whose squeal frequency lies on another mode's line.  Compared label with label, a
+    run whose (6,R)#2 squeals at the (2,C) frequency would count against an event recorded as (2,C) although
+    the two are the same observation.  Here every run's squeal frequency at its event's diameter is labelled by
+    the fitted assignment and its decision rule (``assignment.label_frequencies``): the model's predictions and
+    the campaign in one label space, by one rule (without the background component, which stands for events the
+    lines do not explain: for a run that is the |z| rule's job).  Runs the rule leaves unassigned get
+    ``unassigned`` (scored as ``other``: a recorded event is never unassigned, so that share counts against the
+    model); stable runs stay ``stable``.  ``frequency_sd`` (the calibration passes its sigma_f) widens each line by
+    the scatter of a recorded frequency about the model's, so that a frequency error of the model is scored by the
+    likelihood's frequency term, not a second time as a wrong label.
+
+    Parameters
+    ----------
+    bank : RunBank
+        The model's runs (codes of the model's modes).
+    assignment : workbench.campaign.assignment.ModeAssignment
+        The campaign's fitted assignment.
+    frequency_sd : float
+        Scatter [Hz] of a recorded frequency about the run's (``assignment.label_frequencies``).
+
+    Returns
+    -------
+    RunBank
+        The same runs, frequencies and inputs; ``modes`` the assignment's candidate modes, ``unassigned`` and
+        ``stable`` (last), ``code`` the observed label of each (event, sample, creepage).
+    """
+    from .assignment import UNASSIGNED, label_frequencies
+    stable = bank.code == bank.modes.index(STABLE)
+    lab = label_frequencies(assignment, np.where(stable, np.nan, bank.frequency), bank.diameter[:, None, None],
+                            frequency_sd, background=False)
+    lab = np.where(~stable & (lab == ""), UNASSIGNED, lab)                 # a squeal without a frequency
+    modes = tuple(assignment.components["mode"].astype(str)) + (UNASSIGNED, STABLE)
+    index = {m: k for k, m in enumerate(modes)}
+    index[""] = len(modes) - 1
+    code = np.vectorize(index.__getitem__, otypes=[np.int16])(lab) if lab.size else bank.code.copy()
+    return RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, modes, code, bank.frequency, bank.inputs,
+                   bank.creepage, bank.elapsed_s, bank.cache_file, bank.log_proposal)
+
+
 def _key(d, q, v, model, n_samples, seed, f_max, band) -> str:
     from ..wheelfe.sweep import _code_only, _source_hash
     h = hashlib.sha256()
@@ -517,6 +562,22 @@ class Predictive:
     ess: np.ndarray
     mode_frequency: np.ndarray
     theta: np.ndarray
+
+    def subset(self, rows) -> "Predictive":
+        """The predictions of some events.
+
+        Parameters
+        ----------
+        rows : array_like of int
+            Event indices.
+
+        Returns
+        -------
+        Predictive
+        """
+        k = np.asarray(rows, int)
+        return Predictive(self.modes, self.probability[k], self.se[k], self.ess[k], self.mode_frequency[k],
+                          self.theta)
 
 
 def log_weights(bank: RunBank, model: UncertaintyModel, theta) -> np.ndarray:

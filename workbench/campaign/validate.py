@@ -777,7 +777,8 @@ class ValidationResult:
         return summary_markdown(self)
 
 
-def calibration_step(selected: SelectResult, scored: ScoreResult, *, uncertainty=None, n_samples: int = 64,
+def calibration_step(selected: SelectResult, scored: ScoreResult, *, assigned: AssignResult | None = None,
+                     uncertainty=None, n_samples: int = 64,
                      scheduler="threads", mcmc: bool = True, n_boot: int = 1000, n_permutations: int = 999,
                      seed: int = 0, cache: bool = True, targeted: bool = False):
     """Step 6b: calibrate the uncertainty model to the scored events (:func:`.calibrated.calibrate_step`).
@@ -792,6 +793,10 @@ def calibration_step(selected: SelectResult, scored: ScoreResult, *, uncertainty
         Step 1.
     scored : ScoreResult
         Step 5 (the scored events, classes and the forward probabilities).
+    assigned : AssignResult, optional
+        Step 2.  Given, the model's runs are labelled by its assignment from their squeal frequency (the
+        observation model of :func:`.runbank.observation_bank`), so that the calibrated model is fitted and scored
+        in the label space the campaign's modes live in; None: the model's own labels.
     uncertainty : str, pathlib.Path, UncertaintyModel or None
         The uncertainty file (default the shipped one).
     n_samples : int
@@ -825,7 +830,8 @@ def calibration_step(selected: SelectResult, scored: ScoreResult, *, uncertainty
     return calibrate_step(ev, sc["assigned_mode"].astype(str).tolist(), sc["frequency [Hz]"].to_numpy(float),
                           model=uncertainty, forward=forward, classes=scored.classes, covariates=covariates,
                           n_samples=n_samples, seed=seed, scheduler=scheduler, mcmc=mcmc, n_boot=n_boot,
-                          n_permutations=n_permutations, cache=cache, targeted=targeted)
+                          n_permutations=n_permutations, cache=cache, targeted=targeted,
+                          assignment=None if assigned is None else assigned.assignment)
 
 
 def write_step(result: ValidationResult, out, wheel_loads=None) -> tuple[Path, ...]:
@@ -954,9 +960,9 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str |
     tested = hypotheses_step(scored, seed=seed)
     result = ValidationResult(selected, assigned, regressed, (model,), scored, tested)
     if calibrate:
-        cal = calibration_step(selected, scored, uncertainty=uncertainty, n_samples=n_samples, scheduler=scheduler,
-                               mcmc=mcmc, n_boot=n_boot, n_permutations=n_permutations, seed=seed, cache=cache,
-                               targeted=targeted)
+        cal = calibration_step(selected, scored, assigned=assigned, uncertainty=uncertainty, n_samples=n_samples,
+                               scheduler=scheduler, mcmc=mcmc, n_boot=n_boot, n_permutations=n_permutations,
+                               seed=seed, cache=cache, targeted=targeted)
         result = replace(result, calibration=cal)
     if out is not None:
         result = replace(result, files=write_step(result, out, wheel_loads))
