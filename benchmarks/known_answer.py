@@ -51,11 +51,17 @@ def main() -> None:
     cov = sc[["diameter [m]", "wheel_load [N]"]].reset_index(drop=True)
     print(f"load average {os.getloadavg()}")
     t0 = time.perf_counter()
-    labels = true_modes if a.labels == "true" else sc["assigned_mode"].astype(str).tolist()
-    cal = calibrate_step(ev, labels, sc["frequency [Hz]"].to_numpy(float), model=um, covariates=cov,
-                         scheduler="processes", what_if=False, reference_theta=truth, n_samples=a.n_samples,
-                         targeted=a.targeted,
-                         assignment=None if a.labels == "true" else res.assigned.assignment)
+    if a.labels == "true":
+        labels = true_modes
+        cal = calibrate_step(ev, labels, sc["frequency [Hz]"].to_numpy(float), model=um, covariates=cov,
+                             scheduler="processes", what_if=False, reference_theta=truth, n_samples=a.n_samples,
+                             targeted=a.targeted)
+    else:                                       # exactly the calibration step of `workbench validate`
+        from workbench.campaign.validate import calibration_step
+        labels = sc["assigned_mode"].astype(str).tolist()
+        cal = calibration_step(res.selected, res.scored, assigned=res.assigned, uncertainty=um,
+                               n_samples=a.n_samples, scheduler="processes", targeted=a.targeted,
+                               reference_theta=truth)
     print(f"calibration {time.perf_counter() - t0:.1f} s; load average {os.getloadavg()}")
     print(calibration_summary(cal, True))
     t = cal.table.copy()
@@ -89,6 +95,18 @@ def main() -> None:
               f"log-loss {-np.log(p).mean():.3f}; the other {len(p) - z.sum()} events average "
               f"{-np.log(p[~z]).mean():.3f} nats; modes at P < 1e-6: "
               f"{sorted(set(np.array(labels)[z]))}; accuracy {np.mean(P.argmax(axis=1) == y):.3f}")
+    # can the model at the truth itself beat the baselines significantly on this campaign? (paired bootstrap)
+    P_truth = class_matrix(shrink_to_campaign(at_truth, 1.0), cls)
+    l_truth = -np.log(np.clip(P_truth[rows, y], 1e-15, 1))
+    l_cal = -np.log(np.clip(class_matrix(cal.held_out, cls)[rows, y], 1e-15, 1))
+    rng = np.random.default_rng(0)
+    idx = rng.integers(0, len(y), size=(2000, len(y)))
+    for name, b in cal.report.baselines.items():
+        l_b = -np.log(np.clip(np.asarray(b.probabilities)[rows, y], 1e-15, 1))
+        for who, l_m in (("calibrated", l_cal), ("truth", l_truth)):
+            d = (l_m - l_b)[idx].mean(axis=1)
+            print(f"  log-loss {who} - {name}: {np.mean(l_m - l_b):+.3f} [{np.percentile(d, 2.5):+.3f}, "
+                  f"{np.percentile(d, 97.5):+.3f}] (paired bootstrap, 2000)")
     print(t[["parameter", "truth", "posterior_median", "posterior_2.5%", "posterior_97.5%", "covered",
              "moved", "dlogL_prior_range", "informed"]].to_string())
 

@@ -91,25 +91,17 @@ def test_known_answer_through_the_assignment(tmp_path, monkeypatch):
     mode of almost every event; docs/architecture.md.)"""
     import importlib.util
 
-    from workbench.campaign.calibrated import calibrate_step
     from workbench.campaign.uncertainty import load_uncertainty
-    from workbench.campaign.validate import validate
+    from workbench.campaign.validate import calibration_step, validate
     monkeypatch.setenv("WORKBENCH_CACHE_DIR", str(tmp_path / "cache"))
     spec = importlib.util.spec_from_file_location("gen", datasets.DATA_DIR / "synthetic" / "generate_model_campaign.py")
     gen = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(gen)
-    um = load_uncertainty()
-    truth = np.array([gen.TRUTH[n] for n in um.names])
+    truth = np.array([gen.TRUTH[n] for n in load_uncertainty().names])
     res = validate(datasets.path("synthetic/model_campaign_events.csv"), progress=False, calibrate=False,
                    n_boot=200, n_permutations=99)
-    sc = res.scored.scored
-    pos = {e: i for i, e in enumerate(res.selected.ids)}
-    ev = res.selected.events.isel(event=[pos[e] for e in sc["event_id"].astype(str)])
-    cal = calibrate_step(ev, sc["assigned_mode"].astype(str).tolist(), sc["frequency [Hz]"].to_numpy(float),
-                         model=um, classes=res.scored.classes,
-                         covariates=sc[["diameter [m]", "wheel_load [N]"]].reset_index(drop=True), mcmc=False,
-                         n_boot=500, n_permutations=99, what_if=False, sobol_rows=1024, reference_theta=truth,
-                         assignment=res.assigned.assignment)
+    cal = calibration_step(res.selected, res.scored, assigned=res.assigned, mcmc=False, n_boot=500,
+                           n_permutations=99, reference_theta=truth)
     S = cal.report.scores
     ll = S[S["score"] == "log_loss"].set_index("model")
     model = ll.loc["model"]

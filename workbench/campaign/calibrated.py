@@ -263,7 +263,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                    cache: bool = True, what_if: bool = True, sobol_rows: int = 8192,
                    reference_theta=None, moves: str = "de-snooker", init: str = "laplace",
                    targeted: bool = False, n_targeted: int | None = None,
-                   assignment=None, pseudocount: float | None = MC_PSEUDOCOUNT) -> CalibrationResult:
+                   assignment=None, pseudocount: float | None = MC_PSEUDOCOUNT,
+                   reassign=None) -> CalibrationResult:
     """Calibrate the uncertainty model to a campaign and score it on held-out events (module doc).
 
     Parameters
@@ -329,6 +330,11 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         fitted, at ``reference_theta``; :func:`.calibration.shrink_to_campaign`, default 1): an event's mode that
         none of its weighted samples produces but other events' samples do gets a small probability instead of the
         raw estimate's Monte Carlo 0.  None: the raw importance-sampling estimates.
+    reassign : callable, optional
+        With ``assignment``: ``reassign(event_ids)`` -> the assignment refitted without those events (the held-out
+        fold).  Each fold of the cross-validation then labels the runs by the assignment of its training events, so
+        that a held-out event's own frequency does not place the line its prediction is labelled by (it matters for
+        modes with one or two events).  None: the full campaign's assignment in every fold.
 
     Returns
     -------
@@ -366,6 +372,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                                       scheduler=scheduler, cache=cache)
         t["targeted bank"] = time.perf_counter() - t1
     seen = None
+    raw_bank = bank
     if assignment is not None:
         sd = 0.0 if frequency_sd is None else float(frequency_sd)
         observed_bank = observation_bank(bank, assignment, sd)
@@ -397,8 +404,12 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     t2 = time.perf_counter()
     y = np.array([classes.index(o) for o in obs])
     folds = stratified_folds(y, n_splits, seed)
+    fold_bank = None
+    if assignment is not None and reassign is not None:
+        def fold_bank(train):
+            return observation_bank(raw_bank, reassign(bank.events[~train]), sd)
     held, _, held_raw = cross_validate(bank, um, obs, folds, frequency=f, frequency_sd=frequency_sd, seed=seed,
-                             pseudocount=pseudocount)
+                                       pseudocount=pseudocount, fold_bank=fold_bank)
     t["cross-validation"] = time.perf_counter() - t2
     Pcv = class_matrix(held, classes)
     warn, notes = [], []
@@ -450,7 +461,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                  f"{broad.creepage.size} creepages; "
                  f"{'read from the cache' if broad.elapsed_s == 0 else f'{broad.elapsed_s:.0f} s'}")
     if seen is not None:
-        notes.append(seen)
+        notes.append(seen + ("; in the cross-validation each fold's runs are labelled by the assignment refitted "
+                             "to its training events" if fold_bank is not None else ""))
     if pseudocount is not None:
         from .scoring import log_loss
         raw_ll = log_loss(np.array(obs, dtype=object), class_matrix(held_raw, classes), classes)

@@ -788,7 +788,7 @@ def posterior_table(model: UncertaintyModel, draws: np.ndarray, method: str) -> 
 # ------------------------------------------------------------------------------------------------ CV
 def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, frequency=None,
                    frequency_sd=DEFAULT_FREQUENCY_SD, n_draws: int = 16, n_starts: int = 4,
-                   seed: int = 0, pseudocount: float | None = None
+                   seed: int = 0, pseudocount: float | None = None, fold_bank=None
                    ) -> tuple[Predictive, list[MapFit], Predictive]:
     """Held-out predictive probabilities: MAP + Laplace on the training folds, predict the held-out fold.
 
@@ -817,6 +817,10 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
         Shrink each held-out fold's Monte Carlo estimates towards the fold fit's campaign share (its posterior
         predictive averaged over all events, which uses the training folds' modes only) with this Dirichlet
         strength (:func:`shrink_to_campaign`); None: the raw importance-sampling estimates.
+    fold_bank : callable, optional
+        ``fold_bank(train)`` -> the bank to use for the fold whose training events are the boolean mask ``train``
+        (the same runs labelled by an assignment fitted to the training events only: no held-out frequency shapes
+        the labels of its own prediction); None: ``bank`` for every fold.
 
     Returns
     -------
@@ -831,8 +835,12 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
     raw = np.zeros((E, M))
     fits = []
     f = None if frequency is None else np.asarray(frequency, float)
+    base = bank
     for k in np.unique(folds):
         test, train = folds == k, folds != k
+        bank = base if fold_bank is None else fold_bank(train)
+        if bank.modes != base.modes:
+            raise ModelError("fold_bank", f"fold {k}: modes {bank.modes} differ from the bank's {base.modes}")
         like = Likelihood(bank.subset(np.flatnonzero(train)), model, tuple(obs[train]),
                           None if f is None else f[train], frequency_sd)
         fit = fit_map(like, n_starts=n_starts, seed=seed + int(k))
@@ -847,7 +855,7 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
             raw[test] = every.probability[test]
         P[test], se[test], ess[test], mf[test] = pp.probability, pp.se, pp.ess, pp.mode_frequency
     theta = np.median([f_.theta for f_ in fits], axis=0)
-    return Predictive(bank.modes, P, se, ess, mf, theta), fits, Predictive(bank.modes, raw, se, ess, mf, theta)
+    return Predictive(base.modes, P, se, ess, mf, theta), fits, Predictive(base.modes, raw, se, ess, mf, theta)
 
 
 # ------------------------------------------------------------------------------------------------ Sobol indices

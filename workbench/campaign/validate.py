@@ -283,6 +283,16 @@ class AssignResult:
         return ~self.assignment.events["unassigned"].values.astype(bool)
 
 
+def _assign(selected: SelectResult, fe: Mapping, leave_out=()) -> ModeAssignment:
+    """The assignment of the selected events (without the events ``leave_out``), the FE slopes as prior slopes."""
+    cand = candidate_modes(selected.modal_test)
+    prior = {m: s for m, s in fe.items() if m in cand} or None
+    ev = selected.events
+    if len(leave_out):
+        ev = ev.isel(event=np.flatnonzero(~np.isin(selected.ids, np.asarray(leave_out, dtype=str))))
+    return assign_modes(ev, selected.modal_test, wheel_type=selected.wheel_type, slopes=prior)
+
+
 def assign_step(selected: SelectResult, *, fe_slopes: bool = True) -> AssignResult:
     """Step 2: assign a mode to every selected event.
 
@@ -299,10 +309,7 @@ def assign_step(selected: SelectResult, *, fe_slopes: bool = True) -> AssignResu
         The assignment, the table of assigned events and their counts per mode.
     """
     fe = dict(fe_wear_slopes()) if fe_slopes else {}
-    cand = candidate_modes(selected.modal_test)
-    prior = {m: s for m, s in fe.items() if m in cand} or None
-    assignment, recorded = _recording(AssignmentWarning, "assignment", lambda: assign_modes(
-        selected.events, selected.modal_test, wheel_type=selected.wheel_type, slopes=prior))
+    assignment, recorded = _recording(AssignmentWarning, "assignment", lambda: _assign(selected, fe))
     table = campaign_table(assignment, wheel_type=selected.wheel_type)
     counts = table["mode"].value_counts()
     warn, notes = list(recorded), []
@@ -777,10 +784,19 @@ class ValidationResult:
         return summary_markdown(self)
 
 
+def _reassign(selected: SelectResult, assigned: AssignResult):
+    """``reassign(ids)``: the assignment step's fit without the events ``ids`` (warnings of the refits ignored)."""
+    def reassign(ids):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", AssignmentWarning)
+            return _assign(selected, assigned.fe_slopes, leave_out=ids)
+    return reassign
+
+
 def calibration_step(selected: SelectResult, scored: ScoreResult, *, assigned: AssignResult | None = None,
                      uncertainty=None, n_samples: int = 64,
                      scheduler="threads", mcmc: bool = True, n_boot: int = 1000, n_permutations: int = 999,
-                     seed: int = 0, cache: bool = True, targeted: bool = False):
+                     seed: int = 0, cache: bool = True, targeted: bool = False, reference_theta=None):
     """Step 6b: calibrate the uncertainty model to the scored events (:func:`.calibrated.calibrate_step`).
 
     The forward model's class probabilities of the score step are the comparison row ``forward``; the folds,
@@ -813,6 +829,8 @@ def calibration_step(selected: SelectResult, scored: ScoreResult, *, assigned: A
         Use the run bank's disk cache.
     targeted : bool
         Add the targeted second run bank (:func:`.calibrated.calibrate_step`).
+    reference_theta : array_like, optional
+        Known hyperparameters (a model-generated campaign's truth), scored as the row ``true hyperparameters``.
 
     Returns
     -------
@@ -831,7 +849,9 @@ def calibration_step(selected: SelectResult, scored: ScoreResult, *, assigned: A
                           model=uncertainty, forward=forward, classes=scored.classes, covariates=covariates,
                           n_samples=n_samples, seed=seed, scheduler=scheduler, mcmc=mcmc, n_boot=n_boot,
                           n_permutations=n_permutations, cache=cache, targeted=targeted,
-                          assignment=None if assigned is None else assigned.assignment)
+                          assignment=None if assigned is None else assigned.assignment,
+                          reassign=None if assigned is None else _reassign(selected, assigned),
+                          reference_theta=reference_theta)
 
 
 def write_step(result: ValidationResult, out, wheel_loads=None) -> tuple[Path, ...]:
