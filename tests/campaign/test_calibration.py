@@ -107,8 +107,8 @@ def test_cross_validation_beats_majority(setup):
     y = np.array([classes.index(o) for o in obs])
     from workbench.campaign.scoring import stratified_folds
     folds = stratified_folds(y, 5, 0)
-    held, fits, raw = cross_validate(bank, model, obs, folds, n_starts=2)
-    assert np.array_equal(raw.probability, held.probability)            # no shrinkage asked for
+    cv = cross_validate(bank, model, obs, folds, n_starts=2)
+    held, fits = cv.held_out, cv.fits
     P = class_matrix(held, classes)
     assert np.allclose(P.sum(axis=1), 1) and len(fits) == 5
     maj = majority_baseline(np.array(obs, dtype=object), classes, n_splits=5, seed=0)
@@ -139,32 +139,38 @@ def test_shrink_to_campaign():
 
 
 def test_shrunk_cross_validation_uses_each_folds_share(setup):
-    """With a pseudocount the held-out predictions are the raw ones shrunk towards the fold fit's campaign share
-    (its predictive averaged over all events): a zero of the raw estimate becomes positive when another event
-    produces the mode, a mode no event produces stays 0, and rows still sum to 1."""
-    from workbench.campaign.calibration import shrink_to_campaign
+    """With a pseudocount the held-out predictions are the raw ones shrunk towards the fold fit's campaign share:
+    its posterior predictive averaged over ALL events (recomputed here from the fold's fit), which uses no
+    held-out mode.  A zero of the raw estimate becomes positive when another event produces the mode, a mode no
+    event produces ("d") stays 0, and rows still sum to 1."""
+    from workbench.campaign.calibration import posterior_predictive, shrink_to_campaign
     from workbench.campaign.runbank import RunBank
     from workbench.campaign.scoring import stratified_folds
     model, bank, truth, obs = setup
     code = bank.code.copy()
     code[:5][code[:5] == 2] = 0                                      # events 0-4 never produce "c"
-    bank = RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, bank.modes, code, bank.frequency,
-                   bank.inputs, bank.creepage)
+    code[code == 3] = 4                                              # "stable" moves up: "d" is never produced
+    bank = RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, ("a", "b", "c", "d", "stable"), code,
+                   bank.frequency, bank.inputs, bank.creepage)
     obs = tuple("a" if (i < 5 and o == "c") else o for i, o in enumerate(obs))
     classes = ("a", "b", "c", "other", "stable")
     folds = stratified_folds(np.array([classes.index(o) for o in obs]), 5, 0)
-    held, fits, raw = cross_validate(bank, model, obs, folds, n_starts=2, pseudocount=1.0)
+    cv = cross_validate(bank, model, obs, folds, n_starts=2, pseudocount=1.0)
+    held, raw = cv.held_out, cv.raw
     assert np.allclose(held.probability.sum(axis=1), 1) and np.allclose(raw.probability.sum(axis=1), 1)
     n = held.ess[:, None]
-    # P' (n + a) - n P = a pi: one share per fold, the same for every event of the fold
-    for k in np.unique(folds):
-        pi = (held.probability * (n + 1.0) - n * raw.probability)[folds == k]
-        assert np.allclose(pi, pi[0], atol=1e-9) and np.isclose(pi[0].sum(), 1.0)
+    for j, k in enumerate(np.unique(folds)):
+        train = folds != k
+        like = Likelihood(bank.subset(np.flatnonzero(train)), model, tuple(np.array(obs, dtype=object)[train]))
+        draws, _ = laplace_draws(like, cv.fits[j], 16, seed=int(k))
+        pi = posterior_predictive(bank, model, draws).probability.mean(axis=0)
+        implied = (held.probability * (n + 1.0) - n * raw.probability)[folds == k]
+        assert np.allclose(implied, pi[None, :], atol=1e-9)
     zero = raw.probability[:, :3] == 0
-    assert (held.probability[:, :3][zero] > 0).all()
-    assert zero.any() and (held.probability[:, 3] == 0).all()         # "stable": no event produces it
-    s = shrink_to_campaign(raw, 2.0, share=np.array([0.2, 0.3, 0.5, 0.0]))
-    assert np.allclose(s.probability[0], (raw.ess[0] * raw.probability[0] + 2.0 * np.array([.2, .3, .5, 0]))
-                       / (raw.ess[0] + 2.0))
+    assert zero.any() and (held.probability[:, :3][zero] > 0).all()
+    assert (held.probability[:, 3] == 0).all()                       # "d": no run of any event is "d"
+    share = np.array([0.2, 0.3, 0.5, 0.0, 0.0])
+    s = shrink_to_campaign(raw, 2.0, share=share)
+    assert np.allclose(s.probability[0], (raw.ess[0] * raw.probability[0] + 2.0 * share) / (raw.ess[0] + 2.0))
     with pytest.raises(Exception, match="share"):
         shrink_to_campaign(raw, 1.0, share=np.ones(3))

@@ -623,6 +623,19 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter, frequency
     numpy.ndarray
         str labels, the shape of the broadcast inputs: a candidate mode, :data:`UNASSIGNED` (no fit or ambiguous)
         or ``""`` where the frequency is NaN.
+
+    Raises
+    ------
+    ModelError
+        A finite frequency with a NaN or infinite diameter; ``frequency_sd`` not a number >= 0; an assignment of an
+        older version.
+
+    Notes
+    -----
+    The campaign's mixture weights act as the class prior of the labels.  With widened lines the decision rule
+    can leave a mode with a heavier neighbour closer than about 2 sigma_f (e.g. two lines 20 Hz apart at 25 Hz)
+    unlabelled even at its own line's centre: its runs are ``unassigned``.  Soft labels (the probability of each
+    label under the recorded-frequency scatter) would avoid this; it is a known limit of this hard rule.
     """
     comp, info = assignment.components, assignment.events.attrs
     if "background_log_density" not in info:
@@ -633,10 +646,16 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter, frequency
     f, x = f.ravel(), (d.ravel() - float(info["reference_diameter"])) * _MM
     a = comp["f916 [Hz]"].to_numpy(float)
     b = comp["slope [Hz/m]"].to_numpy(float) / _MM
-    if not (np.isfinite(frequency_sd) and frequency_sd >= 0):
-        raise ModelError("frequency_sd", f"must be >= 0 Hz, got {frequency_sd!r}")
-    s2 = comp["sigma [Hz]"].to_numpy(float) ** 2 + float(frequency_sd) ** 2
+    try:
+        sd = float(frequency_sd)
+    except (TypeError, ValueError):
+        sd = float("nan")
+    if not (np.isfinite(sd) and sd >= 0):
+        raise ModelError("frequency_sd", f"must be a number >= 0 Hz, got {frequency_sd!r}")
+    s2 = comp["sigma [Hz]"].to_numpy(float) ** 2 + sd ** 2
     w = np.append(comp["weight"].to_numpy(float), float(info["background_weight"]) if background else 0.0)
+    if np.isnan(x[np.isfinite(f)]).any() or np.isinf(x).any():
+        raise ModelError("diameter", "a squeal frequency has a NaN or infinite diameter: no label can be given")
     ok = np.isfinite(f)
     out = np.full(f.size, "", dtype=object)
     if ok.any():

@@ -407,9 +407,14 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     fold_bank = None
     if assignment is not None and reassign is not None:
         def fold_bank(train):
-            return observation_bank(raw_bank, reassign(bank.events[~train]), sd)
-    held, _, held_raw = cross_validate(bank, um, obs, folds, frequency=f, frequency_sd=frequency_sd, seed=seed,
-                                       pseudocount=pseudocount, fold_bank=fold_bank)
+            refit = reassign(bank.events[~train])
+            ev = refit.events
+            label = dict(zip(ev["event"].values.astype(str),
+                             np.where(ev["unassigned"].values, None, ev["assigned_mode"].values.astype(str))))
+            return observation_bank(raw_bank, refit, sd), [label.get(str(e)) for e in bank.events]
+    cv = cross_validate(bank, um, obs, folds, frequency=f, frequency_sd=frequency_sd, seed=seed,
+                        pseudocount=pseudocount, fold_bank=fold_bank, reference=reference_theta)
+    held, held_raw = cv.held_out, cv.raw
     t["cross-validation"] = time.perf_counter() - t2
     Pcv = class_matrix(held, classes)
     warn, notes = [], []
@@ -417,12 +422,9 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         covariates = pd.DataFrame({"diameter [m]": bank.diameter, "wheel_load [N]": bank.wheel_load})
     report = None
     comparisons = {} if forward is None else {"forward": np.asarray(forward, float)}
-    if reference_theta is not None:
-        from .runbank import predictive
-        ref = predictive(bank, um, np.asarray(reference_theta, float), given_squeal=True)
-        if pseudocount is not None:
-            ref = shrink_to_campaign(ref, pseudocount)
-        comparisons["true hyperparameters"] = class_matrix(ref, classes)
+    if reference_theta is not None:          # predicted fold by fold on the held-out predictions' banks
+        comparisons["true hyperparameters"] = class_matrix(
+            Predictive(bank.modes, cv.reference, held.se, held.ess, held.mode_frequency, held.theta), classes)
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", ScoringWarning)
@@ -433,7 +435,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     except ModelError as exc:
         warn.append(f"calibrated scoring failed: {exc}")
     t3 = time.perf_counter()
-    cannot = _cannot_explain(bank, obs, Pcv, classes, what_if)
+    # the what-if reruns compare the model's own labels: not meaningful in the assignment's label space
+    cannot = _cannot_explain(bank, obs, Pcv, classes, what_if and assignment is None)
     t["cannot explain"] = time.perf_counter() - t3
     from .hypotheses import HypothesisWarning, test_hypotheses
     htab = pd.DataFrame({"mode": list(obs), "diameter [m]": bank.diameter, "wheel_load [N]": bank.wheel_load})
@@ -449,7 +452,9 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     warn += [f"hypotheses: {w.message}" for w in caught if issubclass(w.category, HypothesisWarning)]
     t4 = time.perf_counter()
     modes = [c for c in classes if c not in (OTHER, STABLE)]
-    modes += [m for m in bank.modes[:-1] if m not in modes and fitted.probability[:, bank.modes.index(m)].mean() > 0.02]
+    from .assignment import UNASSIGNED
+    modes += [m for m in bank.modes[:-1] if m not in modes and m != UNASSIGNED
+              and fitted.probability[:, bank.modes.index(m)].mean() > 0.02]
     sob = sobol_indices(bank, um, np.median(draws, axis=0), modes, n_rows=sobol_rows, seed=seed)
     t["sobol"] = time.perf_counter() - t4
     ess = held.ess

@@ -43,15 +43,14 @@ import pandas as pd
 from scipy import optimize, special
 
 from ..errors import ModelError
-from ..labels import STABLE
-from .runbank import Predictive, RunBank, log_weights, predictive, proposal_log_density
+from .runbank import Predictive, RunBank, log_weights, predictive, proposal_log_density, unrecorded
 from .scoring import LOG_LOSS_FLOOR
 from .uncertainty import CALIBRATED, UncertaintyModel
 
 __all__ = ["simulate_observed", "Likelihood", "log_weights_many", "MOVES", "MapFit", "PosteriorSample", "fit_map",
            "sample_posterior", "laplace_draws", "cross_validate",
            "posterior_table", "sobol_indices", "to_unconstrained", "from_unconstrained", "DEFAULT_FREQUENCY_SD",
-           "class_matrix", "shrink_to_campaign", "MC_PSEUDOCOUNT"]
+           "class_matrix", "shrink_to_campaign", "MC_PSEUDOCOUNT", "CrossValidation"]
 
 #: Campaign frequency scatter about the model's crossing frequency [Hz] (module doc).
 DEFAULT_FREQUENCY_SD = 25.0
@@ -191,8 +190,9 @@ class Likelihood:
     frequency_sd : float or None
         sigma_f [Hz]; None leaves the frequency term out.
     given_squeal : bool
-        Condition on the event squealing (divide by ``1 - P(stable | event, theta)``): a campaign records squeal
-        events only.
+        Condition on the event being recorded (divide by ``1 - P(stable | event, theta) - P(unassigned | event,
+        theta)``): a campaign records squeal events only and scores the ones its assignment labels
+        (``unassigned`` exists in an observation bank, :func:`.runbank.observation_bank`).
     """
 
     bank: RunBank
@@ -224,8 +224,8 @@ class Likelihood:
             B = np.where(np.isfinite(f)[:, None, None], B * g, B).astype(np.float32)
         object.__setattr__(self, "observed", obs)
         object.__setattr__(self, "_B", B)
-        stable = self.bank.modes.index(STABLE) if STABLE in self.bank.modes else -1
-        object.__setattr__(self, "_S", (self.bank.code == stable).astype(np.float32))
+        gone = np.array(unrecorded(self.bank.modes) or [-1])
+        object.__setattr__(self, "_S", np.isin(self.bank.code, gone).astype(np.float32))
         object.__setattr__(self, "_LQ", proposal_log_density(self.bank, self.model))
         G, F = _weight_features(self.bank, self.model, self._LQ)
         object.__setattr__(self, "_G", G)
@@ -368,13 +368,13 @@ def simulate_observed(bank: RunBank, model: UncertaintyModel, theta, seed: int =
     w = normalised_weights(bank, model, theta)
     q = model.creepage_weights(theta)
     E, S, C = bank.code.shape
-    stable = bank.modes.index(STABLE) if STABLE in bank.modes else -1
+    gone = np.array(unrecorded(bank.modes) or [-1])
     code = np.empty(E, int)
     freq = np.empty(E)
     for i in range(E):
         J = w[i][:, None] * q[None, :]
         if given_squeal:
-            Js = np.where(bank.code[i] == stable, 0.0, J)
+            Js = np.where(np.isin(bank.code[i], gone), 0.0, J)
             J = Js if Js.sum() > 0 else J
         k = rng.choice(S * C, p=(J / J.sum()).ravel())
         code[i], freq[i] = bank.code[i].ravel()[k], float(bank.frequency[i].ravel()[k])
@@ -788,8 +788,8 @@ def posterior_table(model: UncertaintyModel, draws: np.ndarray, method: str) -> 
 # ------------------------------------------------------------------------------------------------ CV
 def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, frequency=None,
                    frequency_sd=DEFAULT_FREQUENCY_SD, n_draws: int = 16, n_starts: int = 4,
-                   seed: int = 0, pseudocount: float | None = None, fold_bank=None
-                   ) -> tuple[Predictive, list[MapFit], Predictive]:
+                   seed: int = 0, pseudocount: float | None = None, fold_bank=None, reference=None
+                   ) -> "CrossValidation":
     """Held-out predictive probabilities: MAP + Laplace on the training folds, predict the held-out fold.
 
     Parameters
@@ -808,7 +808,7 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
         sigma_f [Hz] of the frequency term (None: modes only).
     n_draws : int
         Draws of the importance-corrected Laplace approximation (:func:`laplace_draws`) averaged in each fold's
-        posterior predictive (conditioned on squeal).
+        posterior predictive (conditioned on a recorded event: squealing and, in an observation bank, assigned).
     n_starts : int
         Optimiser starts per fold.
     seed : int
@@ -818,34 +818,46 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
         predictive averaged over all events, which uses the training folds' modes only) with this Dirichlet
         strength (:func:`shrink_to_campaign`); None: the raw importance-sampling estimates.
     fold_bank : callable, optional
-        ``fold_bank(train)`` -> the bank to use for the fold whose training events are the boolean mask ``train``
-        (the same runs labelled by an assignment fitted to the training events only: no held-out frequency shapes
-        the labels of its own prediction); None: ``bank`` for every fold.
+        ``fold_bank(train)`` -> ``(bank, observed)`` for the fold whose training events are the boolean mask
+        ``train``: the same runs labelled by an assignment fitted to the training events only, and that
+        assignment's mode of every event (None where it leaves an event unassigned: the event is left out of the
+        fold's fit), so that no held-out frequency shapes the fold's fit or the labels of its own prediction;
+        None: ``bank`` and ``observed`` for every fold.
+    reference : array_like, optional
+        Known hyperparameters (a model-generated campaign's truth): the model at them predicted fold by fold on
+        the same banks as the held-out predictions (the same label space), shrunk the same way.
 
     Returns
     -------
-    tuple
-        (:class:`Predictive` of every event from the fold that held it out, the per-fold fits, the same predictions
-        before the shrinkage -- the raw estimates, identical to the first without ``pseudocount``).
+    CrossValidation
+        ``held_out`` (:class:`Predictive` of every event from the fold that held it out), ``fits`` (per fold),
+        ``raw`` (the same predictions before the shrinkage, identical without ``pseudocount``) and ``reference``
+        ((E, M) probabilities at ``reference``, or None).
     """
     folds = np.asarray(folds)
     obs = np.asarray(observed, dtype=object)
     E, M = bank.code.shape[0], len(bank.modes)
     P, se, ess, mf = np.zeros((E, M)), np.zeros((E, M)), np.zeros(E), np.full((E, M), np.nan)
     raw = np.zeros((E, M))
+    ref_p = None if reference is None else np.zeros((E, M))
     fits = []
     f = None if frequency is None else np.asarray(frequency, float)
     base = bank
     for k in np.unique(folds):
         test, train = folds == k, folds != k
-        bank = base if fold_bank is None else fold_bank(train)
+        bank, fobs = (base, obs) if fold_bank is None else fold_bank(train)
         if bank.modes != base.modes:
             raise ModelError("fold_bank", f"fold {k}: modes {bank.modes} differ from the bank's {base.modes}")
-        like = Likelihood(bank.subset(np.flatnonzero(train)), model, tuple(obs[train]),
-                          None if f is None else f[train], frequency_sd)
+        fobs = np.asarray(fobs, dtype=object)
+        fit_rows = np.flatnonzero(train & np.array([o is not None for o in fobs]))
+        like = Likelihood(bank.subset(fit_rows), model, tuple(fobs[fit_rows]),
+                          None if f is None else f[fit_rows], frequency_sd)
         fit = fit_map(like, n_starts=n_starts, seed=seed + int(k))
         fits.append(fit)
         draws, _ = laplace_draws(like, fit, n_draws, seed=seed + int(k))
+        if reference is not None:
+            ref = predictive(bank, model, np.asarray(reference, float), given_squeal=True)
+            ref_p[test] = (ref if pseudocount is None else shrink_to_campaign(ref, pseudocount)).probability[test]
         if pseudocount is None:
             pp = posterior_predictive(bank.subset(np.flatnonzero(test)), model, draws)
             raw[test] = pp.probability
@@ -855,7 +867,18 @@ def cross_validate(bank: RunBank, model: UncertaintyModel, observed, folds, *, f
             raw[test] = every.probability[test]
         P[test], se[test], ess[test], mf[test] = pp.probability, pp.se, pp.ess, pp.mode_frequency
     theta = np.median([f_.theta for f_ in fits], axis=0)
-    return Predictive(base.modes, P, se, ess, mf, theta), fits, Predictive(base.modes, raw, se, ess, mf, theta)
+    return CrossValidation(Predictive(base.modes, P, se, ess, mf, theta), fits,
+                           Predictive(base.modes, raw, se, ess, mf, theta), ref_p)
+
+
+@dataclass(frozen=True, eq=False)
+class CrossValidation:
+    """The result of :func:`cross_validate` (its Returns)."""
+
+    held_out: Predictive
+    fits: list
+    raw: Predictive
+    reference: np.ndarray | None = None
 
 
 # ------------------------------------------------------------------------------------------------ Sobol indices

@@ -52,7 +52,7 @@ from ..squeal import SQUEAL_BAND
 from .uncertainty import CALIBRATED, UncertaintyModel
 
 __all__ = ["RunBank", "Predictive", "build_run_bank", "predictive", "bank_batch", "draw_inputs", "kish_ess",
-           "unobserved_labels", "cache_dir", "observation_bank", "BANK_VERSION"]
+           "unobserved_labels", "cache_dir", "observation_bank", "unrecorded", "BANK_VERSION"]
 
 BANK_VERSION = 1
 _SCALARS = ("kh_exponent", "kh_scatter", "mu0", "contact_offset", "mode_0C_mass", "unobserved", "k_s", "speed")
@@ -340,6 +340,22 @@ class RunBank:
                        None if self.log_proposal is None else self.log_proposal[k])
 
 
+def unrecorded(modes) -> list[int]:
+    """Indices of the outcomes a campaign does not score: ``unassigned`` (if present) and ``stable``.
+
+    Parameters
+    ----------
+    modes : sequence of str
+        A bank's mode labels (``stable`` last).
+
+    Returns
+    -------
+    list of int
+    """
+    from .assignment import UNASSIGNED
+    return [k for k, m in enumerate(modes) if m in (UNASSIGNED, STABLE)]
+
+
 def observation_bank(bank: RunBank, assignment, frequency_sd: float = 0.0) -> RunBank:
     """The bank as the campaign would have recorded it: each run's squeal labelled by the campaign's assignment.
 
@@ -352,10 +368,11 @@ def observation_bank(bank: RunBank, assignment, frequency_sd: float = 0.0) -> Ru
     the fitted assignment and its decision rule (``assignment.label_frequencies``): the model's predictions and
     the campaign in one label space, by one rule (without the background component, which stands for events the
     lines do not explain: for a run that is the |z| rule's job).  Runs the rule leaves unassigned get
-    ``unassigned`` (scored as ``other``: a recorded event is never unassigned, so that share counts against the
-    model); stable runs stay ``stable``.  ``frequency_sd`` (the calibration passes its sigma_f) widens each line by
-    the scatter of a recorded frequency about the model's, so that a frequency error of the model is scored by the
-    likelihood's frequency term, not a second time as a wrong label.
+    ``unassigned``; stable runs stay ``stable``.  The campaign scores only its assigned events, so the likelihood
+    and the predictions condition on both being absent, as they condition on squeal (:func:`predictive`).
+    ``frequency_sd`` (the calibration passes its sigma_f) widens each line by the scatter of a recorded frequency
+    about the model's, so that a frequency error of the model is scored by the likelihood's frequency term, not a
+    second time as a wrong label.
 
     Parameters
     ----------
@@ -660,9 +677,10 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta, given_squeal: bool
     theta : array_like
         (k,) hyperparameters.
     given_squeal : bool
-        Condition on the event squealing (a campaign records squeal events only): the unstable modes'
-        probabilities divided by ``1 - P(stable)``, ``stable`` set to 0 -- except for an event that no sample
-        makes squeal, which keeps ``stable = 1``.
+        Condition on the event being recorded (a campaign records squeal events only, and scores only the events
+        its assignment labels): the recorded modes' probabilities divided by ``1 - P(stable) - P(unassigned)``
+        (``unassigned`` exists in an observation bank, :func:`observation_bank`), those two set to 0 -- except for
+        an event that no sample makes a recorded squeal, which keeps its probabilities.
 
     Returns
     -------
@@ -689,11 +707,13 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta, given_squeal: bool
         mf = np.where(P > 0, fw / P, np.nan)
     mf[:, -1] = np.nan
     if given_squeal:
-        sq = 1.0 - P[:, -1]
+        gone = unrecorded(bank.modes)
+        sq = 1.0 - P[:, gone].sum(axis=1)
         ok = sq > 1e-12
         scale = np.where(ok, 1.0 / np.where(ok, sq, 1.0), 1.0)[:, None]
         P = np.where(ok[:, None], P * scale, P)
         se = np.where(ok[:, None], se * scale, se)
-        P[ok, -1] = 0.0
-        se[ok, -1] = 0.0
+        for k in gone:
+            P[ok, k] = 0.0
+            se[ok, k] = 0.0
     return Predictive(bank.modes, P, se, kish_ess(w), mf, theta)
