@@ -207,11 +207,17 @@ def test_label_frequencies_reproduces_the_decisions(shipped, shipped_fit):
     d = 0.880
     on_line = comp.loc["(2,C)", "f916 [Hz]"] + comp.loc["(2,C)", "slope [Hz/m]"] * (d - 0.916)
     assert label_frequencies(shipped_fit, on_line, d) == "(2,C)"
-    # widened lines without the background (the observation model of a model run): 5 sigma_k off the line is no
-    # fit for the events' rule, but the line's label with 25 Hz of model scatter
+    # with the recorded frequency's scatter (the observation model of a model run): 5 sigma_k off the line is no
+    # fit for the rule itself, but with 25 Hz of scatter part of the recordings land in the line's window
+    from workbench.campaign.assignment import label_probabilities
     s = comp.loc["(2,C)", "sigma [Hz]"]
     off = on_line + 5.0 * s
     assert label_frequencies(shipped_fit, off, d) == UNASSIGNED
-    assert label_frequencies(shipped_fit, off, d, 25.0, background=False) == "(2,C)"
+    k = list(shipped_fit.components["mode"]).index("(2,C)")
+    p0 = label_probabilities(shipped_fit, off, d, 0.0)
+    p25 = label_probabilities(shipped_fit, off, d, 25.0)
+    assert p0[-1] == 1.0 and 0.05 < p25[k] < 0.95 and p25.sum() == pytest.approx(1.0, abs=1e-6)
     with pytest.raises(ModelError, match="frequency_sd"):
-        label_frequencies(shipped_fit, off, d, -1.0)
+        label_probabilities(shipped_fit, off, d, -1.0)
+    with pytest.raises(ModelError, match="diameter"):
+        label_probabilities(shipped_fit, off, np.nan, 25.0)

@@ -120,13 +120,15 @@ def test_distributed_address_gives_the_sync_bank(model, tmp_path, monkeypatch):
 
 
 def test_observation_bank_labels_runs_by_the_assignment(model):
-    """A run is labelled by the campaign's assignment from its squeal frequency: the fake model's mode "a" at
-    3000 Hz lands on the line of a mode at 3000 Hz, its "b" at 4000 Hz on the other line, a run at a frequency no
-    line fits becomes "unassigned", stable runs stay stable; frequencies and inputs are untouched."""
+    """A run gets the probabilities of the labels its squeal would be recorded with: the fake model's mode "a" at
+    3000 Hz on the line of a mode at 3000 Hz, its "b" at 4000 Hz on the other line, a run at a frequency no line
+    fits "unassigned", stable runs "stable"; with a recorded-frequency scatter the probabilities are the rule's
+    labels integrated over the scatter (checked against a fine-grid integral of ``label_frequencies``)."""
     import pandas as pd
     import xarray as xr
+    from scipy import stats
 
-    from workbench.campaign.assignment import UNASSIGNED, ModeAssignment
+    from workbench.campaign.assignment import UNASSIGNED, ModeAssignment, label_frequencies
     from workbench.campaign.runbank import observation_bank
     bank = _fake_bank(model, E=6, S=8)
     code = bank.code.copy()
@@ -134,25 +136,29 @@ def test_observation_bank_labels_runs_by_the_assignment(model):
     code[0, 0, :] = 3                                     # stable
     freq[0, 0, :] = np.nan
     freq[1, 1, :] = 3600.0                                # a squeal between the two lines
+    freq[2, 2, :] = 3030.0                                # 30 Hz off a 5 Hz line
     bank = RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, bank.modes, code, freq, bank.inputs,
                    bank.creepage)
     comp = pd.DataFrame({"mode": ["(4,1)", "(2,C)"], "f916 [Hz]": [3000.0, 4000.0], "slope [Hz/m]": [0.0, 0.0],
                          "sigma [Hz]": [5.0, 5.0], "weight": [0.5, 0.49]})
     ev = xr.Dataset(attrs=dict(reference_diameter=0.916, z_max=4.0, min_probability=0.9, background_weight=0.01,
                                background_log_density=-np.log(5500.0)))
-    seen = observation_bank(bank, ModeAssignment(ev, comp))
+    a = ModeAssignment(ev, comp)
+    seen = observation_bank(bank, a)
     assert seen.modes == ("(4,1)", "(2,C)", UNASSIGNED, "stable")
+    LP = seen.label_probability
+    assert LP.shape == code.shape + (4,) and np.allclose(LP.sum(axis=-1), 1.0)
     lab = np.array(seen.modes, dtype=object)[seen.code]
     want = np.where(freq == 3000.0, "(4,1)", np.where(freq == 4000.0, "(2,C)", UNASSIGNED))
     want[0, 0, :] = "stable"
-    assert (lab == want).all()
+    assert (lab == want).all() and set(np.unique(LP)) == {0.0, 1.0}       # sd = 0: one-hot
     assert np.array_equal(seen.frequency, bank.frequency, equal_nan=True) and seen.inputs is bank.inputs
-    # a model frequency 30 Hz off a 5 Hz line: no fit by the events' rule, the line's label once the line is
-    # widened by the likelihood's 25 Hz scatter (|z| = 30 / 25.5 = 1.2)
-    freq[2, 2, :] = 3030.0
-    off = RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, bank.modes, code, freq, bank.inputs,
-                  bank.creepage)
-    a = ModeAssignment(ev, comp)
-    assert observation_bank(off, a).modes[observation_bank(off, a).code[2, 2, 0]] == UNASSIGNED
-    assert observation_bank(off, a, 25.0).modes[observation_bank(off, a, 25.0).code[2, 2, 0]] == "(4,1)"
-    assert observation_bank(off, a, 25.0).modes[observation_bank(off, a, 25.0).code[1, 1, 0]] == UNASSIGNED
+    # 25 Hz of recorded-frequency scatter: P((4,1)) of the run 30 Hz off = the share of N(3030, 25^2) that the
+    # events' rule labels (4,1), by a fine grid (independent of the quadrature)
+    wide = observation_bank(bank, a, 25.0).label_probability
+    grid = np.linspace(3030 - 6 * 25, 3030 + 6 * 25, 4001)
+    inside = label_frequencies(a, grid, 0.916) == "(4,1)"
+    exact = float(np.sum(stats.norm.pdf(grid, 3030, 25) * inside) * (grid[1] - grid[0]))
+    assert 0.2 < exact < 0.4 and abs(wide[2, 2, 0, 0] - exact) < 0.04
+    assert abs(wide[2, 2, 0, 2] - (1 - exact)) < 0.04                    # the rest: unassigned
+    assert wide[0, 0, 0, 3] == 1.0 and wide[1, 1, 0, 2] == pytest.approx(1.0)

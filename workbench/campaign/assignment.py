@@ -60,7 +60,8 @@ from ..errors import DataError, ModelError, Problem
 from ..squeal.stability import SQUEAL_BAND
 
 __all__ = ["assign_modes", "candidate_modes", "compare_assignment", "select_events", "ModeAssignment",
-           "AssignmentWarning", "label_frequencies", "REFERENCE_DIAMETER", "CONTINUATION", "UNASSIGNED"]
+           "AssignmentWarning", "label_frequencies", "label_probabilities", "REFERENCE_DIAMETER", "CONTINUATION",
+           "UNASSIGNED"]
 
 REFERENCE_DIAMETER = float(paper.get("wheel.diameter"))   # m, the modal-test wheel of type A (Table 2)
 CONTINUATION = (0.005, 0.010, 0.020, 0.040)                # m, diameter windows of the staged initialisation
@@ -585,8 +586,7 @@ def assign_modes(
     return ModeAssignment(ds, comp)
 
 
-def label_frequencies(assignment: ModeAssignment, frequency, diameter, frequency_sd: float = 0.0,
-                      background: bool = True) -> np.ndarray:
+def label_frequencies(assignment: ModeAssignment, frequency, diameter) -> np.ndarray:
     """The label the assignment's decision rule gives a squeal at a frequency and diameter: its observation model.
 
     A campaign's modes are not observed; they are the labels :func:`assign_modes` gives the measured (frequency,
@@ -594,15 +594,6 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter, frequency
     mixture (the components' lines, sigmas and weights, the background) and the *same* decision rule (module doc)
     to any (frequency, diameter), so that the model's predictions and the campaign are compared in one label space.
     Applied to the assigned events themselves it returns their ``assigned_mode`` (``unassigned`` where they are).
-
-    ``frequency_sd`` is the scatter of a recorded squeal frequency about the given one (for a model run: the
-    calibration's sigma_f between the model's crossing frequency and the campaign's): each line's variance becomes
-    ``sigma_k^2 + frequency_sd^2`` in the posterior and in |z| (the mixture's components convolved with that normal
-    scatter), so that a model frequency a few sigma_k off the campaign's line -- the FE's wear-slope error, a modal
-    frequency error -- keeps the line's label and the misfit is left to the likelihood's frequency term.
-    ``background=False`` leaves the uniform background component out of the posterior: it stands for events that
-    the lines do not explain, which for a model run is what the |z| rule decides (with the background, the widened
-    line of a mode with a few events is "ambiguous" against it even at its centre).
 
     Parameters
     ----------
@@ -613,10 +604,6 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter, frequency
     diameter : array_like
         Wheel diameters [m], broadcastable to ``frequency``.
 
-    frequency_sd : float
-        Scatter [Hz] of the recorded frequency about ``frequency`` (0: the rule applied to ``frequency`` itself).
-    background : bool
-        Keep the fitted background component in the posterior (True: exactly the events' rule).
 
     Returns
     -------
@@ -627,48 +614,135 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter, frequency
     Raises
     ------
     ModelError
-        A finite frequency with a NaN or infinite diameter; ``frequency_sd`` not a number >= 0; an assignment of an
-        older version.
+        A finite frequency with a NaN or infinite diameter; an assignment of an older version.
 
     Notes
     -----
-    The campaign's mixture weights act as the class prior of the labels.  With widened lines the decision rule
-    can leave a mode with a heavier neighbour closer than about 2 sigma_f (e.g. two lines 20 Hz apart at 25 Hz)
-    unlabelled even at its own line's centre: its runs are ``unassigned``.  Soft labels (the probability of each
-    label under the recorded-frequency scatter) would avoid this; it is a known limit of this hard rule.
+    The campaign's mixture weights act as the class prior of the labels.  A model run's squeal is labelled with
+    the recorded frequency's scatter by :func:`label_probabilities`.
     """
-    comp, info = assignment.components, assignment.events.attrs
-    if "background_log_density" not in info:
-        raise ModelError("assignment", "made by an older version (no background_log_density in its attrs); rerun "
-                                       "assign_modes")
+    a, b, s2, w, log_u, z_max, p_min, d_ref = _rule_parameters(assignment)
     f, d = np.broadcast_arrays(np.asarray(frequency, float), np.asarray(diameter, float))
     shape = f.shape
-    f, x = f.ravel(), (d.ravel() - float(info["reference_diameter"])) * _MM
-    a = comp["f916 [Hz]"].to_numpy(float)
-    b = comp["slope [Hz/m]"].to_numpy(float) / _MM
+    f, x = f.ravel(), (d.ravel() - d_ref) * _MM
+    ok = _finite_cells(f, x)
+    out = np.full(f.size, "", dtype=object)
+    if ok.any():
+        labels = np.asarray(assignment.components["mode"].astype(str).tolist() + [UNASSIGNED], dtype=object)
+        out[ok] = labels[_rule_codes(f[ok], x[ok], a, b, s2, w, log_u, z_max, p_min)]
+    return out.reshape(shape)
+
+
+def _sd(frequency_sd) -> float:
     try:
         sd = float(frequency_sd)
     except (TypeError, ValueError):
         sd = float("nan")
     if not (np.isfinite(sd) and sd >= 0):
         raise ModelError("frequency_sd", f"must be a number >= 0 Hz, got {frequency_sd!r}")
-    s2 = comp["sigma [Hz]"].to_numpy(float) ** 2 + sd ** 2
-    w = np.append(comp["weight"].to_numpy(float), float(info["background_weight"]) if background else 0.0)
-    if np.isnan(x[np.isfinite(f)]).any() or np.isinf(x).any():
-        raise ModelError("diameter", "a squeal frequency has a NaN or infinite diameter: no label can be given")
+    return sd
+
+
+def _rule_parameters(assignment: ModeAssignment):
+    comp, info = assignment.components, assignment.events.attrs
+    if "background_log_density" not in info:
+        raise ModelError("assignment", "made by an older version (no background_log_density in its attrs); rerun "
+                                       "assign_modes")
+    a = comp["f916 [Hz]"].to_numpy(float)
+    b = comp["slope [Hz/m]"].to_numpy(float) / _MM
+    s2 = comp["sigma [Hz]"].to_numpy(float) ** 2
+    w = np.append(comp["weight"].to_numpy(float), float(info["background_weight"]))
+    return (a, b, s2, w, float(info["background_log_density"]), float(info["z_max"]),
+            float(info["min_probability"]), float(info["reference_diameter"]))
+
+
+def _finite_cells(f, x) -> np.ndarray:
     ok = np.isfinite(f)
-    out = np.full(f.size, "", dtype=object)
-    if ok.any():
-        with np.errstate(divide="ignore"):
-            r, _, e = _estep(f[ok], x[ok], a, b, s2, w, float(info["background_log_density"]))
-        K = a.size
-        p = r[:, :K]
-        best = p.argmax(axis=1)
-        no_fit = (np.abs(e) / np.sqrt(s2)[None, :]).min(axis=1) > float(info["z_max"])
-        ambiguous = p[np.arange(best.size), best] < float(info["min_probability"])
-        labels = np.asarray(comp["mode"].astype(str).tolist() + [UNASSIGNED], dtype=object)
-        out[ok] = labels[np.where(no_fit | ambiguous, K, best)]
-    return out.reshape(shape)
+    if not np.isfinite(x[ok]).all():
+        raise ModelError("diameter", "a squeal frequency has a NaN or infinite diameter: no label can be given")
+    return ok
+
+
+def _rule_codes(f, x, a, b, s2, w, log_u, z_max, p_min) -> np.ndarray:
+    """The decision rule's label index per (f, x): 0..K-1 a mode, K unassigned (no fit or ambiguous)."""
+    with np.errstate(divide="ignore"):
+        r, _, e = _estep(f, x, a, b, s2, w, log_u)
+    K = a.size
+    p = r[:, :K]
+    best = p.argmax(axis=1)
+    no_fit = (np.abs(e) / np.sqrt(s2)[None, :]).min(axis=1) > z_max
+    ambiguous = p[np.arange(best.size), best] < p_min
+    return np.where(no_fit | ambiguous, K, best)
+
+
+def label_probabilities(assignment: ModeAssignment, frequency, diameter, frequency_sd: float, *,
+                        step: float = 0.25) -> np.ndarray:
+    """P(label | squeal frequency, diameter) when the recorded frequency scatters about the given one.
+
+    The generative view of a campaign's label: the squeal at frequency f is recorded at ``f + e``,
+    ``e ~ N(0, frequency_sd^2)`` (measurement, the travelling-wave split, the model's frequency error: the
+    likelihood's sigma_f), and the recorded frequency gets the label of :func:`assign_modes`' fitted mixture and
+    decision rule (the events' own rule, background included).  So ``P(k | f) = E_e[1{rule(f + e) = k}]``.  At a
+    given diameter the rule is piecewise constant in frequency: it is evaluated on a grid of ``step`` Hz over the
+    frequencies asked for +- 8 sd, its label intervals found, and ``P(k | f) = sum over the intervals of k of
+    Phi((hi - f) / sd) - Phi((lo - f) / sd)`` (exact up to the interval ends, located to ``step / 2``).  A mode with
+    a heavier neighbour close by keeps the share of the scatter that lands in its own acceptance window.
+
+    Parameters
+    ----------
+    assignment : ModeAssignment
+        The fit (:func:`assign_modes`).
+    frequency : array_like
+        Squeal frequencies [Hz] (any shape; NaN: no squeal).
+    diameter : array_like
+        Wheel diameters [m], broadcastable to ``frequency``.
+    frequency_sd : float
+        sd [Hz] of the recorded frequency about ``frequency`` (0: the rule at ``frequency`` itself, one-hot).
+    step : float
+        Grid step [Hz] that locates the rule's interval ends.
+
+    Returns
+    -------
+    numpy.ndarray
+        float32, the broadcast shape + (K + 1,): the candidate modes in the order of ``assignment.components``,
+        then :data:`UNASSIGNED`; rows sum to 1, all 0 where the frequency is NaN.
+
+    Raises
+    ------
+    ModelError
+        A finite frequency with a NaN or infinite diameter; ``frequency_sd`` not a number >= 0; ``step`` not > 0.
+    """
+    from scipy import special as _special
+    sd = _sd(frequency_sd)
+    if not (np.isfinite(step) and step > 0):
+        raise ModelError("step", f"must be > 0 Hz, got {step!r}")
+    par = _rule_parameters(assignment)
+    a, b, s2, w, log_u, z_max, p_min, d_ref = par
+    f, d = np.broadcast_arrays(np.asarray(frequency, float), np.asarray(diameter, float))
+    shape = f.shape
+    f, x = f.ravel(), (d.ravel() - d_ref) * _MM
+    ok = _finite_cells(f, x)
+    K = a.size
+    out = np.zeros((f.size, K + 1), np.float32)
+    if sd == 0:
+        out[np.flatnonzero(ok), _rule_codes(f[ok], x[ok], *par[:7])] = 1.0
+        return out.reshape(shape + (K + 1,))
+    xs, inv = np.unique(x[ok], return_inverse=True)
+    rows_ok = np.flatnonzero(ok)
+    for j, xj in enumerate(xs):
+        rows = rows_ok[inv == j]
+        fr = f[rows]
+        grid = np.arange(fr.min() - 8 * sd, fr.max() + 8 * sd + step, step)
+        lab = _rule_codes(grid, np.full(grid.size, xj), a, b, s2, w, log_u, z_max, p_min)
+        cut = np.flatnonzero(np.diff(lab)) + 1                       # first grid point of each new interval
+        edges = np.concatenate([[-np.inf], 0.5 * (grid[cut - 1] + grid[cut]), [np.inf]])
+        labels = lab[np.concatenate([[0], cut])]                     # label of each interval
+        cdf = 0.5 * _special.erfc(-(edges[None, :] - fr[:, None]) / (sd * math.sqrt(2.0)))
+        share = np.diff(cdf, axis=1)                                 # (cells, intervals)
+        acc = np.zeros((rows.size, K + 1))
+        np.add.at(acc.T, labels, share.T)
+        out[rows] = acc
+    return out.reshape(shape + (K + 1,))
 
 
 def compare_assignment(assignment: ModeAssignment | xr.Dataset, truth=None) -> dict:

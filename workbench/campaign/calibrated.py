@@ -4,8 +4,9 @@
 
 1. builds the run bank of the modelled, assigned events (:mod:`.runbank`: the squeal model once per event and
    input sample of the uncertainty model's proposal, cached on disk) and, given the campaign's mode assignment,
-   labels every run's squeal by it from its frequency (:func:`.runbank.observation_bank`: the observation model,
-   each line widened by sigma_f), so that the model is fitted and scored in the label space of the campaign;
+   gives every run the probabilities of the labels its squeal would be recorded with (:func:`.runbank.observation_bank`:
+   the observation model, the recorded frequency scattered by sigma_f), refitted without the held-out events in each
+   fold, so that the model is fitted and scored in the label space of the campaign;
 2. fits the hyperparameters to the assigned modes and frequencies (:mod:`.calibration`: MAP + Laplace, then emcee
    unless ``mcmc=False``) and tabulates the posterior per parameter;
 3. cross-validates: K-fold held-out posterior-predictive probabilities on the baselines' folds (each Monte Carlo
@@ -62,6 +63,10 @@ __all__ = ["CalibrationResult", "calibrate_step", "write_calibration", "calibrat
            "calibration_summary", "OTHER"]
 
 OTHER = "other"
+#: sd [Hz] of a recorded squeal frequency about the run's (the observation model's label probabilities): the
+#: likelihood's sigma_f, declared as the campaign's frequency scatter about the model's crossing frequency
+#: (calibration.DEFAULT_FREQUENCY_SD).  The variants measured are in docs/architecture.md (pitfalls).
+RECORDING_SD = DEFAULT_FREQUENCY_SD
 
 
 @dataclass(frozen=True, eq=False)
@@ -197,7 +202,7 @@ def mass_needed(bank: RunBank, mode: str, events: np.ndarray, factors=(1.0, 0.5,
 
 
 def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top: int = 4) -> str:
-    """One sentence: how many squealing runs the assignment labels differently from the model, and the main flows.
+    """One sentence: how many squealing runs' most probable label differs from the model's mode, and the main flows.
 
     Parameters
     ----------
@@ -206,7 +211,7 @@ def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top
     seen : RunBank
         The same runs labelled by the assignment (:func:`.runbank.observation_bank`).
     frequency_sd : float
-        The line widening [Hz] it used.
+        The recorded-frequency scatter [Hz] it used.
     top : int
         Flows named.
 
@@ -221,11 +226,11 @@ def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top
     moved = model != label
     flows = pd.Series([f"{a} -> {b}" for a, b in zip(model[moved], label[moved])]).value_counts()
     named = "; ".join(f"{k} {v / max(squeal.sum(), 1):.1%}" for k, v in flows.head(top).items())
-    return (f"observation model: the runs' squeals labelled by the campaign's mode assignment from their frequency "
-            f"and diameter, each line widened by sigma_f = {frequency_sd:g} Hz (scores in the assignment's label "
-            f"space); {moved.mean() if moved.size else 0:.1%} of "
-            f"the {int(squeal.sum())} squealing (event, sample, creepage) cells get a label other than the "
-            f"model's mode" + (f" ({named})" if named else ""))
+    return (f"observation model: each run's squeal gets the labels the campaign's mode assignment would give it "
+            f"when recorded with sigma_f = {frequency_sd:g} Hz of frequency scatter (scores in the assignment's label "
+            f"space); the most probable label differs from the model's mode in {moved.mean() if moved.size else 0:.1%} "
+            f"of the {int(squeal.sum())} squealing (event, sample, creepage) cells of the bank (unweighted)"
+            + (f" ({named})" if named else ""))
 
 
 def _cannot_explain(bank, observed, held, classes, what_if: bool) -> pd.DataFrame:
@@ -236,7 +241,12 @@ def _cannot_explain(bank, observed, held, classes, what_if: bool) -> pd.DataFram
         if not sel.any():
             continue
         p = held[sel, list(classes).index(m)]
-        produced = m in bank.modes and (bank.code[sel] == bank.modes.index(m)).any()
+        if m not in bank.modes:
+            produced = False
+        elif bank.label_probability is not None:
+            produced = bool((bank.label_probability[sel][..., bank.modes.index(m)] > 0).any())
+        else:
+            produced = bool((bank.code[sel] == bank.modes.index(m)).any())
         mass_mean = np.nan
         factor = np.nan
         if not produced and what_if:
@@ -264,7 +274,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                    reference_theta=None, moves: str = "de-snooker", init: str = "laplace",
                    targeted: bool = False, n_targeted: int | None = None,
                    assignment=None, pseudocount: float | None = MC_PSEUDOCOUNT,
-                   reassign=None) -> CalibrationResult:
+                   reassign=None, recording_sd: float = RECORDING_SD) -> CalibrationResult:
     """Calibrate the uncertainty model to a campaign and score it on held-out events (module doc).
 
     Parameters
@@ -320,9 +330,10 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     n_targeted : int, optional
         Samples per event of the targeted bank (default ``n_samples``).
     assignment : ModeAssignment, optional
-        The campaign's mode assignment that made ``observed``.  Given, every run of the bank is labelled by it from
-        its squeal frequency (:func:`.runbank.observation_bank`: the observation model), so that the fit, the
-        held-out predictions and the scores compare the model and the campaign in the assignment's label space;
+        The campaign's mode assignment that made ``observed``.  Given, every run of the bank gets the probabilities
+        of the labels it would be recorded with (:func:`.runbank.observation_bank`: the observation model, with
+        ``recording_sd``), so that the fit, the held-out predictions and the scores compare the model and the
+        campaign in the assignment's label space;
         None: the model's own mode labels (right when ``observed`` are true modes, e.g. of a model-generated
         campaign).
     pseudocount : float or None
@@ -330,6 +341,9 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         fitted, at ``reference_theta``; :func:`.calibration.shrink_to_campaign`, default 1): an event's mode that
         none of its weighted samples produces but other events' samples do gets a small probability instead of the
         raw estimate's Monte Carlo 0.  None: the raw importance-sampling estimates.
+    recording_sd : float
+        sd [Hz] of a recorded squeal frequency about the run's (:data:`RECORDING_SD`, the likelihood's sigma_f):
+        the observation model's label probabilities (:func:`.runbank.observation_bank`).
     reassign : callable, optional
         With ``assignment``: ``reassign(event_ids)`` -> the assignment refitted without those events (the held-out
         fold).  Each fold of the cross-validation then labels the runs by the assignment of its training events, so
@@ -362,7 +376,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         from .proposal import build_targeted_bank
         t1 = time.perf_counter()
         like0 = Likelihood(bank if assignment is None else
-                           observation_bank(bank, assignment, 0.0 if frequency_sd is None else frequency_sd), um,
+                           observation_bank(bank, assignment, recording_sd), um,
                            obs, f, frequency_sd)
         fit0 = fit_map(like0, seed=seed)
         draws0, _ = laplace_draws(like0, fit0, 256, seed=seed)
@@ -374,7 +388,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     seen = None
     raw_bank = bank
     if assignment is not None:
-        sd = 0.0 if frequency_sd is None else float(frequency_sd)
+        sd = float(recording_sd)
         observed_bank = observation_bank(bank, assignment, sd)
         seen = relabel_summary(bank, observed_bank, sd)
         bank = observed_bank

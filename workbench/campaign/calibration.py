@@ -5,8 +5,14 @@ Likelihood.  For event i with assigned mode y_i and measured frequency f_i (:cla
     L_i(theta) = sum_s w_is(theta) sum_c q_c(theta) [mode(i, s, c) = y_i] N(f_i; f_isc, sigma_f)
 
 (the run bank's importance weights and creepage quadrature, :mod:`.runbank`); without frequencies (or
-``frequency_sd=None``) the normal factor is left out.  ``sigma_f`` is the campaign's frequency scatter about the
-model's crossing frequency (measurement, the travelling-wave split n Omega / 2 pi, the frequency error inputs).
+``frequency_sd=None``) the normal factor is left out.  On an observation bank (:func:`.runbank.observation_bank`:
+the runs seen through the campaign's assignment) the indicator becomes the run's probability of the label y_i (the
+campaign's decision rule at the run's frequency), and the likelihood is conditioned on a recorded event (the run
+squeals and its frequency is assigned), dividing by ``1 - P(stable) - P(unassigned)``.  With sigma_f a kernel
+bandwidth over 64-128 Monte Carlo runs rather than a recording scatter, ``L_i`` is an approximate-Bayesian kernel on
+the summary (label, frequency): a run counts where its label is the event's and its frequency near the event's.
+``sigma_f`` is the campaign's frequency scatter about the model's crossing frequency (measurement, the
+travelling-wave split n Omega / 2 pi, the frequency error inputs).
 ``L_i`` is floored at ``scoring.LOG_LOSS_FLOOR`` (1e-15), as the log-loss is: an event whose mode no sample
 produces contributes the same constant for every theta and does not move the fit.
 
@@ -213,7 +219,12 @@ class Likelihood:
             raise ModelError("observed", f"one mode per event of the bank ({self.bank.code.shape[0]}), got {len(obs)}")
         col = {m: k for k, m in enumerate(self.bank.modes)}
         y = np.array([col.get(m, -1) for m in obs])
-        B = (self.bank.code == y[:, None, None]).astype(np.float32)
+        LP = self.bank.label_probability
+        if LP is None:
+            B = (self.bank.code == y[:, None, None]).astype(np.float32)
+        else:                                  # an observation bank: P(label y_i | run)
+            B = np.where((y >= 0)[:, None, None], np.take_along_axis(
+                LP, np.maximum(y, 0)[:, None, None, None], axis=-1)[..., 0], 0.0).astype(np.float32)
         if self.frequency is not None and self.frequency_sd is not None:
             f = np.asarray(self.frequency, float)
             s = float(self.frequency_sd)
@@ -221,11 +232,17 @@ class Likelihood:
                 raise ModelError("frequency_sd", f"must be > 0 Hz, got {s!r}")
             d = (self.bank.frequency - f[:, None, None]) / s
             g = np.exp(-0.5 * np.nan_to_num(d, nan=np.inf) ** 2) / (s * math.sqrt(2 * math.pi))
+            # an ABC kernel on (label, frequency): the run's label must be the event's and its frequency near
+            # the event's (sigma_f the kernel bandwidth; module doc)
             B = np.where(np.isfinite(f)[:, None, None], B * g, B).astype(np.float32)
         object.__setattr__(self, "observed", obs)
         object.__setattr__(self, "_B", B)
-        gone = np.array(unrecorded(self.bank.modes) or [-1])
-        object.__setattr__(self, "_S", np.isin(self.bank.code, gone).astype(np.float32))
+        gone = unrecorded(self.bank.modes)
+        if LP is None:
+            S_ = np.isin(self.bank.code, np.array(gone or [-1]))
+        else:
+            S_ = LP[..., gone].sum(axis=-1)
+        object.__setattr__(self, "_S", np.asarray(S_, np.float32))
         object.__setattr__(self, "_LQ", proposal_log_density(self.bank, self.model))
         G, F = _weight_features(self.bank, self.model, self._LQ)
         object.__setattr__(self, "_G", G)

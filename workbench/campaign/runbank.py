@@ -301,6 +301,10 @@ class RunBank:
         (E, S) log density of the distribution the calibrated inputs of each sample were drawn from, where it is
         not the uncertainty model's broad proposal (a targeted or combined bank, :mod:`.proposal`); None: the broad
         proposal (:meth:`UncertaintyModel.proposal_logpdf`).
+    label_probability : numpy.ndarray or None
+        (E, S, C, M) float32: for a bank seen through a campaign's assignment (:func:`observation_bank`), the
+        probability of each label (``modes``) per run; ``code`` is then its most probable label.  None: the labels
+        are ``code`` itself (one-hot).
     """
 
     events: np.ndarray
@@ -315,6 +319,7 @@ class RunBank:
     elapsed_s: float = 0.0
     cache_file: str = ""
     log_proposal: np.ndarray | None = None
+    label_probability: np.ndarray | None = None
 
     @property
     def n_samples(self) -> int:
@@ -337,7 +342,8 @@ class RunBank:
         return RunBank(self.events[k], self.diameter[k], self.wheel_load[k], self.speed[k], self.modes,
                        self.code[k], self.frequency[k], {n: a[k] for n, a in self.inputs.items()}, self.creepage,
                        self.elapsed_s, self.cache_file,
-                       None if self.log_proposal is None else self.log_proposal[k])
+                       None if self.log_proposal is None else self.log_proposal[k],
+                       None if self.label_probability is None else self.label_probability[k])
 
 
 def unrecorded(modes) -> list[int]:
@@ -364,15 +370,13 @@ def observation_bank(bank: RunBank, assignment, frequency_sd: float = 0.0) -> Ru
     mode its loop gain attributes a crossing to, which may be a mode the modal test never reports (an unobserved
     (n,R)#2 FE mode) or a mode whose squeal frequency lies on another mode's line.  Compared label with label, a
     run whose (6,R)#2 squeals at the (2,C) frequency would count against an event recorded as (2,C) although
-    the two are the same observation.  Here every run's squeal frequency at its event's diameter is labelled by
-    the fitted assignment and its decision rule (``assignment.label_frequencies``): the model's predictions and
-    the campaign in one label space, by one rule (without the background component, which stands for events the
-    lines do not explain: for a run that is the |z| rule's job).  Runs the rule leaves unassigned get
-    ``unassigned``; stable runs stay ``stable``.  The campaign scores only its assigned events, so the likelihood
-    and the predictions condition on both being absent, as they condition on squeal (:func:`predictive`).
-    ``frequency_sd`` (the calibration passes its sigma_f) widens each line by the scatter of a recorded frequency
-    about the model's, so that a frequency error of the model is scored by the likelihood's frequency term, not a
-    second time as a wrong label.
+    the two are the same observation.  Here every run gets the probabilities of the labels its squeal would be
+    recorded with (``assignment.label_probabilities``): its frequency scattered by ``frequency_sd`` (the
+    calibration's sigma_f: measurement, travelling-wave split, the model's frequency error) and labelled by the
+    campaign's fitted assignment and its own decision rule -- the model's predictions and the campaign in one label
+    space, by one rule.  The shares the rule leaves unassigned go to ``unassigned``; stable runs stay ``stable``.
+    The campaign scores only its assigned events, so the likelihood and the predictions condition on a recorded
+    run (squealing and assigned), as they condition on squeal (:func:`predictive`).
 
     Parameters
     ----------
@@ -381,25 +385,26 @@ def observation_bank(bank: RunBank, assignment, frequency_sd: float = 0.0) -> Ru
     assignment : workbench.campaign.assignment.ModeAssignment
         The campaign's fitted assignment.
     frequency_sd : float
-        Scatter [Hz] of a recorded frequency about the run's (``assignment.label_frequencies``).
+        sd [Hz] of a recorded frequency about the run's.
 
     Returns
     -------
     RunBank
         The same runs, frequencies and inputs; ``modes`` the assignment's candidate modes, ``unassigned`` and
-        ``stable`` (last), ``code`` the observed label of each (event, sample, creepage).
+        ``stable`` (last); ``label_probability`` (E, S, C, M) the label probabilities of each (event, sample,
+        creepage), ``code`` the most probable label.
     """
-    from .assignment import UNASSIGNED, label_frequencies
+    from .assignment import label_probabilities
     stable = bank.code == bank.modes.index(STABLE)
-    lab = label_frequencies(assignment, np.where(stable, np.nan, bank.frequency), bank.diameter[:, None, None],
-                            frequency_sd, background=False)
-    lab = np.where(~stable & (lab == ""), UNASSIGNED, lab)                 # a squeal without a frequency
+    f = np.where(stable, np.nan, bank.frequency.astype(float))
+    lp = label_probabilities(assignment, f, bank.diameter[:, None, None], frequency_sd)   # (E, S, C, K + 1)
+    lp[~stable & ~np.isfinite(f), -1] = 1.0                           # a squeal without a frequency: unassigned
+    LP = np.concatenate([lp, stable[..., None].astype(np.float32)], axis=-1)
+    from .assignment import UNASSIGNED
     modes = tuple(assignment.components["mode"].astype(str)) + (UNASSIGNED, STABLE)
-    index = {m: k for k, m in enumerate(modes)}
-    index[""] = len(modes) - 1
-    code = np.vectorize(index.__getitem__, otypes=[np.int16])(lab) if lab.size else bank.code.copy()
+    code = LP.argmax(axis=-1).astype(np.int16)
     return RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, modes, code, bank.frequency, bank.inputs,
-                   bank.creepage, bank.elapsed_s, bank.cache_file, bank.log_proposal)
+                   bank.creepage, bank.elapsed_s, bank.cache_file, bank.log_proposal, LP)
 
 
 def _key(d, q, v, model, n_samples, seed, f_max, band) -> str:
@@ -692,23 +697,29 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta, given_squeal: bool
     qc = model.creepage_weights(theta)                           # (C,)
     E, S, C = bank.code.shape
     M = len(bank.modes)
-    onehot_w = np.zeros((E, S, M))
-    idx_e, idx_s = np.meshgrid(np.arange(E), np.arange(S), indexing="ij")
-    for c in range(C):
-        np.add.at(onehot_w, (idx_e, idx_s, bank.code[:, :, c]), qc[c])
-    h = onehot_w                                                  # (E, S, M): creepage share per sample
+    f = np.nan_to_num(bank.frequency.astype(float))
+    if bank.label_probability is not None:                        # labels of an observation bank
+        LP = bank.label_probability
+        h = np.einsum("escm,c->esm", LP, qc)
+        fw = np.einsum("esc,escm->em", (w[:, :, None] * f * qc[None, None, :]).astype(np.float32), LP)
+    else:
+        h = np.zeros((E, S, M))
+        idx_e, idx_s = np.meshgrid(np.arange(E), np.arange(S), indexing="ij")
+        for c in range(C):
+            np.add.at(h, (idx_e, idx_s, bank.code[:, :, c]), qc[c])
+        fw = np.zeros((E, M))
+        for c in range(C):
+            np.add.at(fw, (idx_e, bank.code[:, :, c]), w * qc[c] * f[:, :, c])
+    # h (E, S, M): creepage share of each label per sample
     P = np.einsum("es,esm->em", w, h)
     se = np.sqrt(np.einsum("es,esm->em", w * w, (h - P[:, None, :]) ** 2))
-    f = np.nan_to_num(bank.frequency.astype(float))
-    fw = np.zeros((E, M))
-    for c in range(C):
-        np.add.at(fw, (idx_e, bank.code[:, :, c]), w * qc[c] * f[:, :, c])
     with np.errstate(invalid="ignore", divide="ignore"):
         mf = np.where(P > 0, fw / P, np.nan)
     mf[:, -1] = np.nan
     if given_squeal:
         gone = unrecorded(bank.modes)
-        sq = 1.0 - P[:, gone].sum(axis=1)
+        keep = [k for k in range(M) if k not in gone]
+        sq = P[:, keep].sum(axis=1)               # the recorded share itself, not 1 - P(gone): no cancellation
         ok = sq > 1e-12
         scale = np.where(ok, 1.0 / np.where(ok, sq, 1.0), 1.0)[:, None]
         P = np.where(ok[:, None], P * scale, P)
