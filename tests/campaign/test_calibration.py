@@ -174,3 +174,25 @@ def test_shrunk_cross_validation_uses_each_folds_share(setup):
     assert np.allclose(s.probability[0], (raw.ess[0] * raw.probability[0] + 2.0 * share) / (raw.ess[0] + 2.0))
     with pytest.raises(Exception, match="share"):
         shrink_to_campaign(raw, 1.0, share=np.ones(3))
+
+
+def test_fold_bank_labels_and_mode_check(setup):
+    """``cross_validate(fold_bank=)``: each fold fits on the fold's own labels (None: left out of the fit) and its
+    own bank; a bank whose modes differ from the campaign's is refused."""
+    from workbench.campaign.runbank import RunBank
+    from workbench.campaign.scoring import stratified_folds
+    model, bank, truth, obs = setup
+    classes = ("a", "b", "c", "other", "stable")
+    folds = stratified_folds(np.array([classes.index(o) for o in obs]), 5, 0)
+    seen = []
+
+    def same(train):
+        seen.append(int(train.sum()))
+        return bank, [None if i % 7 == 0 else o for i, o in enumerate(obs)]
+    cv = cross_validate(bank, model, obs, folds, n_starts=1, fold_bank=same)
+    assert len(seen) == 5 and all(n == int((folds != k).sum()) for n, k in zip(seen, np.unique(folds)))
+    assert np.allclose(cv.held_out.probability.sum(axis=1), 1)
+    other = RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, ("x", "b", "c", "stable"), bank.code,
+                    bank.frequency, bank.inputs, bank.creepage)
+    with pytest.raises(Exception, match="fold_bank"):
+        cross_validate(bank, model, obs, folds, n_starts=1, fold_bank=lambda train: (other, obs))

@@ -479,6 +479,9 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     notes.append(f"run bank: {broad.code.shape[0]} events x {broad.n_samples} input samples x "
                  f"{broad.creepage.size} creepages; "
                  f"{'read from the cache' if broad.elapsed_s == 0 else f'{broad.elapsed_s:.0f} s'}")
+    if seen is not None and forward is not None:
+        notes.append("the comparison row `forward` (today's forward model) is scored in its own mode labels, not "
+                     "through the observation model")
     if seen is not None:
         notes.append(seen + ("; in the cross-validation each fold's runs are labelled by the assignment refitted "
                              "to its training events" if fold_bank is not None else ""))
