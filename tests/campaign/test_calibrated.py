@@ -103,7 +103,7 @@ def test_known_answer_through_the_assignment(tmp_path, monkeypatch):
     truth = np.array([gen.TRUTH[n] for n in load_uncertainty().names])
     res = validate(datasets.path("synthetic/model_campaign_events.csv"), progress=False, calibrate=False,
                    n_boot=200, n_permutations=99)
-    cal = calibration_step(res.selected, res.scored, assigned=res.assigned, mcmc=False, n_boot=500,
+    cal = calibration_step(res.selected, res.scored, assigned=res.assigned, mcmc=False, n_boot=1000,
                            n_permutations=99, reference_theta=truth)
     S = cal.report.scores
     ll = S[S["score"] == "log_loss"].set_index("model")

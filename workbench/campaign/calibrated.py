@@ -241,12 +241,9 @@ def _cannot_explain(bank, observed, held, classes, what_if: bool) -> pd.DataFram
         if not sel.any():
             continue
         p = held[sel, list(classes).index(m)]
-        if m not in bank.modes:
-            produced = False
-        elif bank.label_probability is not None:
-            produced = bool((bank.label_probability[sel][..., bank.modes.index(m)] > 0).any())
-        else:
-            produced = bool((bank.code[sel] == bank.modes.index(m)).any())
+        # "produced": some run of these events has the mode as the model's own dominant mode (the what-if reruns
+        # compare the model's labels too); the held-out probabilities are in the label space scored
+        produced = m in bank.modes and bool((bank.code[sel] == bank.modes.index(m)).any())
         mass_mean = np.nan
         factor = np.nan
         if not produced and what_if:
@@ -449,8 +446,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     except ModelError as exc:
         warn.append(f"calibrated scoring failed: {exc}")
     t3 = time.perf_counter()
-    # the what-if reruns compare the model's own labels: not meaningful in the assignment's label space
-    cannot = _cannot_explain(bank, obs, Pcv, classes, what_if and assignment is None)
+    cannot = _cannot_explain(raw_bank, obs, Pcv, classes, what_if)      # the model's own labels: raw_bank
     t["cannot explain"] = time.perf_counter() - t3
     from .hypotheses import HypothesisWarning, test_hypotheses
     htab = pd.DataFrame({"mode": list(obs), "diameter [m]": bank.diameter, "wheel_load [N]": bank.wheel_load})
