@@ -179,14 +179,20 @@ def golden_minimise(fun, lo, hi, tol: float):
     fc, fd = fcd[: c.size], fcd[c.size:]
     idx = np.arange(a.size)
     while a.size and np.max(b - a) > tol:
-        left = fc < fd                        # minimum in [a, d]
-        b = np.where(left, d, b)
-        a = np.where(left, a, c)
-        new = np.where(left, b - _GOLDEN * (b - a), a + _GOLDEN * (b - a))
-        fn = fun(new, idx)
-        c, d, fc, fd = (np.where(left, new, d), np.where(left, c, new), np.where(left, fn, fd),
-                        np.where(left, fc, fn))
+        a, b, c, d, fc, fd = _golden_step(fun, idx, a, b, c, d, fc, fd)
     return np.where(fc < fd, c, d), np.minimum(fc, fd)
+
+
+def _golden_step(fun, idx, a, b, c, d, fc, fd):
+    """One golden-section step of every interval [a, b] with interior points c < d: keep the side of the smaller
+    value, one new point per interval (one call of ``fun``)."""
+    left = fc < fd                        # minimum in [a, d]
+    b = np.where(left, d, b)
+    a = np.where(left, a, c)
+    new = np.where(left, b - _GOLDEN * (b - a), a + _GOLDEN * (b - a))
+    fn = fun(new, idx)
+    return (a, b, np.where(left, new, d), np.where(left, c, new), np.where(left, fn, fd),
+            np.where(left, fc, fn))
 
 
 def golden_brent_minimise(fun, lo, hi, tol: float, golden_steps: int = 6, max_iter: int = 200):
@@ -209,13 +215,7 @@ def golden_brent_minimise(fun, lo, hi, tol: float, golden_steps: int = 6, max_it
     fcd = fun(np.concatenate([c, d]), np.concatenate([every, every]))
     fc, fd = fcd[:n], fcd[n:]
     for _ in range(int(golden_steps)):
-        left = fc < fd
-        b = np.where(left, d, b)
-        a = np.where(left, a, c)
-        new = np.where(left, b - _GOLDEN * (b - a), a + _GOLDEN * (b - a))
-        fn = fun(new, every)
-        c, d, fc, fd = (np.where(left, new, d), np.where(left, c, new), np.where(left, fn, fd),
-                        np.where(left, fc, fn))
+        a, b, c, d, fc, fd = _golden_step(fun, every, a, b, c, d, fc, fd)
     left = fc < fd
     b, a = np.where(left, d, b), np.where(left, a, c)
     gm = 1.0 - _GOLDEN                                   # (3 - sqrt 5) / 2
