@@ -604,7 +604,6 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter) -> np.nda
     diameter : array_like
         Wheel diameters [m], broadcastable to ``frequency``.
 
-
     Returns
     -------
     numpy.ndarray

@@ -53,7 +53,7 @@ from .runbank import Predictive, RunBank, log_weights, predictive, proposal_log_
 from .scoring import LOG_LOSS_FLOOR
 from .uncertainty import CALIBRATED, UncertaintyModel
 
-__all__ = ["simulate_observed", "Likelihood", "log_weights_many", "MOVES", "MapFit", "PosteriorSample", "fit_map",
+__all__ = ["simulate_observed", "Likelihood", "MOVES", "MapFit", "PosteriorSample", "fit_map",
            "sample_posterior", "laplace_draws", "cross_validate",
            "posterior_table", "sobol_indices", "to_unconstrained", "from_unconstrained", "DEFAULT_FREQUENCY_SD",
            "class_matrix", "shrink_to_campaign", "MC_PSEUDOCOUNT", "CrossValidation"]
@@ -108,36 +108,6 @@ def _log_jacobian(model, z):
     b = model.bounds
     s = special.expit(z)
     return np.sum(np.log(np.maximum(s * (1 - s), 1e-300)) + np.log(b[:, 1] - b[:, 0]), axis=-1)
-
-
-def log_weights_many(bank: RunBank, model: UncertaintyModel, thetas, log_q: np.ndarray | None = None) -> np.ndarray:
-    """Log importance weights (unnormalised) of the bank's samples at many theta at once.
-
-    The same densities as :func:`.runbank.log_weights`, vectorised over the hyperparameter vectors (an ensemble of
-    emcee walkers).
-
-    Parameters
-    ----------
-    bank : RunBank
-        The runs.
-    model : UncertaintyModel
-        The uncertainty model.
-    thetas : array_like
-        (W, k) hyperparameter vectors.
-    log_q : numpy.ndarray, optional
-        (E, S) log proposal density of the bank's samples (computed when not given).
-
-    Returns
-    -------
-    numpy.ndarray
-        (W, E, S) log weights.
-    """
-    th = np.atleast_2d(np.asarray(thetas, float))
-    lq = proposal_log_density(bank, model) if log_q is None else log_q
-    lw = np.broadcast_to(-lq, (th.shape[0],) + lq.shape).copy()
-    for inp, hyp in CALIBRATED.items():
-        lw += model.input_logpdf(inp, np.asarray(bank.inputs[inp], float)[None], th[:, model.index(hyp)][:, None, None])
-    return lw
 
 
 _LINEAR = ("kh_exponent", "mu0", "contact_offset", "mode_0C_mass")
@@ -734,12 +704,14 @@ def shrink_to_campaign(pred: Predictive, pseudocount: float = 1.0, share=None) -
 
     ``P'_im = (n_i P_im + a pi_m) / (n_i + a)`` with ``n_i`` the event's Kish ESS, ``a`` the pseudocount and
     ``pi_m`` the model's campaign share (default the mean of ``P_im`` over the events): the posterior mean of the
-    event's mode probabilities under a Dirichlet prior of strength ``a`` centred on the campaign share, given
-    ``n_i`` effective draws of the event's dominant mode (Gelman et al., *Bayesian Data Analysis*, 3rd ed.,
-    Sec. 3.4).  A mode that no weighted sample of the event produces but other events' samples do gets a
-    probability of order ``a pi_m / n_i`` instead of 0 -- the raw estimate's 0 is Monte Carlo error, not the model
-    excluding the mode; a mode no sample of any event produces stays at 0.  The calibrated model's predictions
-    use it with ``a = 1`` (:data:`MC_PSEUDOCOUNT`); it uses no observed mode.
+    event's mode probabilities under a Dirichlet prior of strength ``a`` centred on the campaign share, with the
+    event's Kish ESS over all its input samples standing for its number of draws (Gelman et al., *Bayesian Data
+    Analysis*, 3rd ed., Sec. 3.4; for an event most of whose runs are stable or unassigned it overstates the draws
+    of the recorded outcome, so such an event is shrunk too little).  A mode that no weighted sample of the event
+    produces but other events' samples do gets a probability of order ``a pi_m / n_i`` instead of 0 -- the raw
+    estimate's 0 is Monte Carlo error, not the model excluding the mode; a mode no sample of any event produces
+    stays at 0.  The calibrated model's predictions use it with ``a = 1`` (:data:`MC_PSEUDOCOUNT`); it uses no
+    observed mode.
 
     Parameters
     ----------

@@ -394,13 +394,12 @@ def observation_bank(bank: RunBank, assignment, frequency_sd: float = 0.0) -> Ru
         ``stable`` (last); ``label_probability`` (E, S, C, M) the label probabilities of each (event, sample,
         creepage), ``code`` the most probable label.
     """
-    from .assignment import label_probabilities
+    from .assignment import UNASSIGNED, label_probabilities
     stable = bank.code == bank.modes.index(STABLE)
     f = np.where(stable, np.nan, bank.frequency.astype(float))
     lp = label_probabilities(assignment, f, bank.diameter[:, None, None], frequency_sd)   # (E, S, C, K + 1)
     lp[~stable & ~np.isfinite(f), -1] = 1.0                           # a squeal without a frequency: unassigned
     LP = np.concatenate([lp, stable[..., None].astype(np.float32)], axis=-1)
-    from .assignment import UNASSIGNED
     modes = tuple(assignment.components["mode"].astype(str)) + (UNASSIGNED, STABLE)
     code = LP.argmax(axis=-1).astype(np.int16)
     return RunBank(bank.events, bank.diameter, bank.wheel_load, bank.speed, modes, code, bank.frequency, bank.inputs,
