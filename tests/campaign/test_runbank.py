@@ -162,3 +162,25 @@ def test_observation_bank_labels_runs_by_the_assignment(model):
     assert 0.2 < exact < 0.4 and abs(wide[2, 2, 0, 0] - exact) < 0.04
     assert abs(wide[2, 2, 0, 2] - (1 - exact)) < 0.04                    # the rest: unassigned
     assert wide[0, 0, 0, 3] == 1.0 and wide[1, 1, 0, 2] == pytest.approx(1.0)
+
+
+def test_given_squeal_ess_is_that_of_the_recorded_outcome(model):
+    """Conditioned on squeal, P(m | squeal) = sum_s (w_s r_s)(h_sm / r_s) / sum_s w_s r_s is a self-normalised
+    estimate with weights w_s r_s (r_s the sample's squeal share): its ESS is Kish's of w r.  Samples that never
+    squeal drop out of it; a squeal share that is the same for every sample (it depends on the creepage alone)
+    leaves the ESS unchanged, Kish's ESS being invariant to a constant factor."""
+    E, S = 12, 128
+    inputs = draw_inputs(model, E, S, np.array([True, False]), 3)
+    g = model.creepage_grid()
+    code = np.zeros((E, S, g.size), np.int16)
+    code[:, :, g < 0.005] = 1                                      # stable below 0.5 % creepage: r_s the same
+    never = inputs["unobserved"] > 0.5                             # ... and these samples never squeal
+    code[:6][never[:6]] = 1
+    bank = RunBank(np.array([f"e{i}" for i in range(E)]), np.linspace(0.870, 0.916, E), np.full(E, 20e3),
+                   np.full(E, 16.7), ("a", "stable"), code, np.full(code.shape, 4000.0, np.float32), inputs, g)
+    theta = model.prior_median()
+    w = normalised_weights(bank, model, theta)
+    p = predictive(bank, model, theta, given_squeal=True)
+    assert np.allclose(p.ess[:6], kish_ess(w[:6] * ~never[:6]))
+    assert (p.ess[:6] < predictive(bank, model, theta).ess[:6]).all()
+    assert np.allclose(p.ess[6:], kish_ess(w[6:]))

@@ -372,7 +372,8 @@ def observation_bank(bank: RunBank, assignment, frequency_sd: float = 0.0) -> Ru
     run whose (6,R)#2 squeals at the (2,C) frequency would count against an event recorded as (2,C) although
     the two are the same observation.  Here every run gets the probabilities of the labels its squeal would be
     recorded with (``assignment.label_probabilities``): its frequency scattered by ``frequency_sd`` (the
-    calibration's sigma_f: measurement, travelling-wave split, the model's frequency error) and labelled by the
+    recording scatter; the calibration uses the campaign's own bound, ``assignment.recording_scatter``: the
+    model's frequency misfit is the likelihood's sigma_f, not a scatter of the recording) and labelled by the
     campaign's fitted assignment and its own decision rule -- the model's predictions and the campaign in one label
     space, by one rule.  The shares the rule leaves unassigned go to ``unassigned``; stable runs stay ``stable``.
     The campaign scores only its assigned events, so the likelihood and the predictions condition on a recorded
@@ -570,7 +571,8 @@ class Predictive:
     se : numpy.ndarray
         (E, M) its sampling (importance-sampling) standard error [1].
     ess : numpy.ndarray
-        (E,) Kish effective sample size of the importance weights.
+        (E,) Kish effective sample size of the importance weights (given squeal: of the recorded outcome's
+        weights, :func:`predictive`).
     mode_frequency : numpy.ndarray
         (E, M) predicted frequency [Hz] of each mode where it dominates (NaN: never).
     theta : numpy.ndarray
@@ -684,7 +686,10 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta, given_squeal: bool
         Condition on the event being recorded (a campaign records squeal events only, and scores only the events
         its assignment labels): the recorded modes' probabilities divided by ``1 - P(stable) - P(unassigned)``
         (``unassigned`` exists in an observation bank, :func:`observation_bank`), those two set to 0 -- except for
-        an event that no sample makes a recorded squeal, which keeps its probabilities.
+        an event that no sample makes a recorded squeal, which keeps its probabilities.  The ESS is then that of
+        the recorded outcome: the Kish ESS of ``w_s r_s`` with ``r_s`` the sample's recorded share, since
+        ``P(m | recorded) = sum_s (w_s r_s) (h_sm / r_s) / sum_s w_s r_s`` is a self-normalised estimate with those
+        weights (an event most of whose weighted runs are stable rests on few recorded draws).
 
     Returns
     -------
@@ -726,4 +731,7 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta, given_squeal: bool
         for k in gone:
             P[ok, k] = 0.0
             se[ok, k] = 0.0
+        wr = w * h[:, :, keep].sum(axis=2)
+        ess = np.where(ok, kish_ess(np.where(ok[:, None], wr, 1.0)), kish_ess(w))
+        return Predictive(bank.modes, P, se, ess, mf, theta)
     return Predictive(bank.modes, P, se, kish_ess(w), mf, theta)
