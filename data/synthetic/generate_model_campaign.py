@@ -33,6 +33,9 @@ SCATTER_HZ = 3.0
 #: in some; the model then makes (2,C) about 65 % of the squeal events, (6,R)#2 about 9 %, (4,1), (5,1), (3,C) about
 #: 5 % each (run-bank estimate at TRUTH over 160 events of this design).  The (0,C) mode never dominates at any
 #: input of the declared ranges (not one of 160 x 64 x 48 runs), so ``mode_0C_mass`` is not informed by any campaign.
+#: It discriminates in the model's own modes only: through the campaign's frequency-based assignment (most (6,R)#2
+#: and (5,1) squeal lies on the (2,C) line) the labels carry almost no information about diameter and load, at this
+#: truth and at the eleven others that ``benchmarks/known_answer_headroom.py --scan`` tries.
 TRUTH = {"creepage_median": 0.0052, "creepage_sigma": 0.12, "kh_exponent": 0.40, "kh_scatter": 0.12,
          "mu0": 0.62, "contact_offset": 0.108, "mode_0C_mass": 1.6, "p_unobserved": 0.75}
 OUT = HERE / "model_campaign_events.csv"

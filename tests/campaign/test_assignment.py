@@ -221,3 +221,20 @@ def test_label_frequencies_reproduces_the_decisions(shipped, shipped_fit):
         label_probabilities(shipped_fit, off, d, -1.0)
     with pytest.raises(ModelError, match="diameter"):
         label_probabilities(shipped_fit, off, np.nan, 25.0)
+
+
+def test_recording_scatter_bounds_the_measurement_scatter(shipped, shipped_fit):
+    """The observation model's recorded-frequency scatter is the assigned events' pooled scatter about their lines.
+    The shipped campaign's generator scatters every frequency by 3 Hz (data/synthetic/generate.py) about its line:
+    the bound is that 3 Hz within the sampling error of ~300 events and the MAP prior (a real expectation), and at
+    it a squeal exactly on the (2,C) line is labelled (2,C), as every event on it was (with 25 Hz, the likelihood's
+    sigma_f, 60 % of such squeal would be unassigned: the contradiction the bound removes)."""
+    from workbench.campaign.assignment import label_probabilities, recording_scatter
+    s = recording_scatter(shipped_fit)
+    assert 2.6 < s < 3.8
+    comp = shipped_fit.components.set_index("mode")
+    d = 0.900
+    on_line = comp.loc["(2,C)", "f916 [Hz]"] + comp.loc["(2,C)", "slope [Hz/m]"] * (d - 0.916)
+    k = list(shipped_fit.components["mode"]).index("(2,C)")
+    assert label_probabilities(shipped_fit, on_line, d, s)[k] > 0.95
+    assert label_probabilities(shipped_fit, on_line, d, 25.0)[k] < 0.6

@@ -89,7 +89,9 @@ def test_known_answer_through_the_assignment(tmp_path, monkeypatch):
     same banks) lies inside the calibrated model's 95 % bootstrap interval of the held-out log-loss, and the
     calibrated model is not significantly worse than either baseline (the paired interval of the difference reaches
     0 or below; before the observation model it was +0.61 [+0.2, +1.4] nats worse).  Beating them significantly is
-    not expected: on this campaign the model at the truth does not either (benchmarks/known_answer.py).  (Accuracy
+    not expected: on this campaign's assigned labels the model at the truth itself, with 128 direct draws per
+    event, scores 0.556 nats on the non-singleton events against the majority's 0.565
+    (benchmarks/known_answer_headroom.py).  (Accuracy
     cannot beat the majority on a campaign of this model: it makes (2,C) the most probable mode of almost every
     event; docs/architecture.md.)"""
     import importlib.util
@@ -112,3 +114,4 @@ def test_known_answer_through_the_assignment(tmp_path, monkeypatch):
     for base in ("majority", "logistic"):
         assert ll.loc[f"model - {base}", "ci_low"] <= 0.0
     assert any(n.startswith("observation model") for n in cal.notes)
+    assert any(n.startswith("the 5 fold refits of the assignment raised") for n in cal.notes)

@@ -60,8 +60,8 @@ from ..errors import DataError, ModelError, Problem
 from ..squeal.stability import SQUEAL_BAND
 
 __all__ = ["assign_modes", "candidate_modes", "compare_assignment", "select_events", "ModeAssignment",
-           "AssignmentWarning", "label_frequencies", "label_probabilities", "REFERENCE_DIAMETER", "CONTINUATION",
-           "UNASSIGNED"]
+           "AssignmentWarning", "label_frequencies", "label_probabilities", "recording_scatter", "REFERENCE_DIAMETER",
+           "CONTINUATION", "UNASSIGNED"]
 
 REFERENCE_DIAMETER = float(paper.get("wheel.diameter"))   # m, the modal-test wheel of type A (Table 2)
 CONTINUATION = (0.005, 0.010, 0.020, 0.040)                # m, diameter windows of the staged initialisation
@@ -632,6 +632,41 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter) -> np.nda
     return out.reshape(shape)
 
 
+def recording_scatter(assignment: ModeAssignment) -> float:
+    """The recorded-frequency scatter [Hz] of the observation model, bounded from the campaign itself.
+
+    It is the assigned events' pooled scatter about their modes' lines, ``sqrt(sum_k n_k sigma_k^2 / sum_k n_k)``,
+    over the fitted components (``n_k`` events assigned to mode ``k``, ``sigma_k`` its fitted sd).  A recorded
+    frequency cannot scatter about its squeal frequency more than the recorded frequencies scatter about their
+    line: that scatter holds the measurement error plus the spread of the squeal itself from wheel to wheel.  So
+    this is an upper bound of the measurement scatter.  A scatter above it would contradict the events: their own
+    rule would then leave a run squealing exactly on a line partly unassigned, while the campaign assigned every
+    one of its events there.  (On the shipped campaign, 3 Hz of measurement scatter, it is 3.3 Hz.  On the
+    model-generated one, 3 Hz plus the model's per-event frequency spread, it is 10 Hz.)
+
+    Parameters
+    ----------
+    assignment : ModeAssignment
+        The fit (:func:`assign_modes`).
+
+    Returns
+    -------
+    float
+        The scatter [Hz].
+
+    Raises
+    ------
+    ModelError
+        No event is assigned.
+    """
+    comp = assignment.components
+    n = comp["n_assigned"].to_numpy(float)
+    if not n.sum() > 0:
+        raise ModelError("assignment", "no event is assigned: the recording scatter cannot be bounded")
+    s = comp["sigma [Hz]"].to_numpy(float)
+    return float(np.sqrt((n * s ** 2).sum() / n.sum()))
+
+
 def _sd(frequency_sd) -> float:
     try:
         sd = float(frequency_sd)
@@ -679,9 +714,9 @@ def label_probabilities(assignment: ModeAssignment, frequency, diameter, frequen
     """P(label | squeal frequency, diameter) when the recorded frequency scatters about the given one.
 
     The generative view of a campaign's label: the squeal at frequency f is recorded at ``f + e``,
-    ``e ~ N(0, frequency_sd^2)`` (measurement, the travelling-wave split, the model's frequency error: the
-    likelihood's sigma_f), and the recorded frequency gets the label of :func:`assign_modes`' fitted mixture and
-    decision rule (the events' own rule, background included).  So ``P(k | f) = E_e[1{rule(f + e) = k}]``.  At a
+    ``e ~ N(0, frequency_sd^2)`` (the measurement scatter, bounded by :func:`recording_scatter`), and the recorded
+    frequency gets the label of :func:`assign_modes`' fitted mixture and decision rule (the events' own rule,
+    background included).  So ``P(k | f) = E_e[1{rule(f + e) = k}]``.  At a
     given diameter the rule is piecewise constant in frequency: it is evaluated on a grid of ``step`` Hz over the
     frequencies asked for +- 8 sd, its label intervals found, and ``P(k | f) = sum over the intervals of k of
     Phi((hi - f) / sd) - Phi((lo - f) / sd)`` (exact up to the interval ends, located to ``step / 2``).  A mode with

@@ -5,7 +5,8 @@
 1. builds the run bank of the modelled, assigned events (:mod:`.runbank`: the squeal model once per event and
    input sample of the uncertainty model's proposal, cached on disk) and, given the campaign's mode assignment,
    gives every run the probabilities of the labels its squeal would be recorded with (:func:`.runbank.observation_bank`:
-   the observation model, the recorded frequency scattered by sigma_f), refitted without the held-out events in each
+   the observation model, the recorded frequency scattered by the campaign's own bound of its measurement scatter,
+   :func:`.assignment.recording_scatter`), refitted without the held-out events in each
    fold, so that the model is fitted and scored in the label space of the campaign;
 2. fits the hyperparameters to the assigned modes and frequencies (:mod:`.calibration`: MAP + Laplace, then emcee
    unless ``mcmc=False``) and tabulates the posterior per parameter;
@@ -63,10 +64,6 @@ __all__ = ["CalibrationResult", "calibrate_step", "write_calibration", "calibrat
            "calibration_summary", "OTHER"]
 
 OTHER = "other"
-#: sd [Hz] of a recorded squeal frequency about the run's (the observation model's label probabilities): the
-#: likelihood's sigma_f, declared as the campaign's frequency scatter about the model's crossing frequency
-#: (calibration.DEFAULT_FREQUENCY_SD).  The variants measured are in docs/architecture.md (pitfalls).
-RECORDING_SD = DEFAULT_FREQUENCY_SD
 
 
 @dataclass(frozen=True, eq=False)
@@ -201,6 +198,12 @@ def mass_needed(bank: RunBank, mode: str, events: np.ndarray, factors=(1.0, 0.5,
     return float("nan")
 
 
+def _recording_sd(assignment, recording_sd) -> float:
+    """The observation model's recorded-frequency scatter [Hz]: the given one, else the assignment's bound."""
+    from .assignment import recording_scatter
+    return recording_scatter(assignment) if recording_sd is None else float(recording_sd)
+
+
 def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top: int = 4) -> str:
     """One sentence: how many squealing runs' most probable label differs from the model's mode, and the main flows.
 
@@ -227,7 +230,7 @@ def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top
     flows = pd.Series([f"{a} -> {b}" for a, b in zip(model[moved], label[moved])]).value_counts()
     named = "; ".join(f"{k} {v / max(squeal.sum(), 1):.1%}" for k, v in flows.head(top).items())
     return (f"observation model: each run's squeal gets the labels the campaign's mode assignment would give it "
-            f"when recorded with sigma_f = {frequency_sd:g} Hz of frequency scatter (scores in the assignment's label "
+            f"when recorded with {frequency_sd:.3g} Hz of frequency scatter (scores in the assignment's label "
             f"space); the most probable label differs from the model's mode in {moved.mean() if moved.size else 0:.1%} "
             f"of the {int(squeal.sum())} squealing (event, sample, creepage) cells of the bank (unweighted)"
             + (f" ({named})" if named else ""))
@@ -271,7 +274,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                    reference_theta=None, moves: str = "de-snooker", init: str = "laplace",
                    targeted: bool = False, n_targeted: int | None = None,
                    assignment=None, pseudocount: float | None = MC_PSEUDOCOUNT,
-                   reassign=None, recording_sd: float = RECORDING_SD) -> CalibrationResult:
+                   reassign=None, recording_sd: float | None = None) -> CalibrationResult:
     """Calibrate the uncertainty model to a campaign and score it on held-out events (module doc).
 
     Parameters
@@ -338,9 +341,12 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         fitted, at ``reference_theta``; :func:`.calibration.shrink_to_campaign`, default 1): an event's mode that
         none of its weighted samples produces but other events' samples do gets a small probability instead of the
         raw estimate's Monte Carlo 0.  None: the raw importance-sampling estimates.
-    recording_sd : float
-        sd [Hz] of a recorded squeal frequency about the run's (:data:`RECORDING_SD`, the likelihood's sigma_f):
-        the observation model's label probabilities (:func:`.runbank.observation_bank`).
+    recording_sd : float, optional
+        sd [Hz] of a recorded squeal frequency about the run's: the observation model's label probabilities
+        (:func:`.runbank.observation_bank`).  Default: the campaign's own bound, the assigned events' pooled
+        scatter about their lines (:func:`.assignment.recording_scatter`), of the full assignment for the fit and of
+        each fold's refit in the cross-validation.  The likelihood's sigma_f (``frequency_sd``) is the model's
+        frequency misfit and does not enter the labels (docs/architecture.md, pitfalls).
     reassign : callable, optional
         With ``assignment``: ``reassign(event_ids)`` -> the assignment refitted without those events (the held-out
         fold).  Each fold of the cross-validation then labels the runs by the assignment of its training events, so
@@ -373,7 +379,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         from .proposal import build_targeted_bank
         t1 = time.perf_counter()
         like0 = Likelihood(bank if assignment is None else
-                           observation_bank(bank, assignment, recording_sd), um,
+                           observation_bank(bank, assignment, _recording_sd(assignment, recording_sd)), um,
                            obs, f, frequency_sd)
         fit0 = fit_map(like0, seed=seed)
         draws0, _ = laplace_draws(like0, fit0, 256, seed=seed)
@@ -385,7 +391,7 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     seen = None
     raw_bank = bank
     if assignment is not None:
-        sd = float(recording_sd)
+        sd = _recording_sd(assignment, recording_sd)
         observed_bank = observation_bank(bank, assignment, sd)
         seen = relabel_summary(bank, observed_bank, sd)
         bank = observed_bank
@@ -416,13 +422,22 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     y = np.array([classes.index(o) for o in obs])
     folds = stratified_folds(y, n_splits, seed)
     fold_bank = None
+    refit_warnings: list[str] = []
+    fold_sds: list[float] = []
     if assignment is not None and reassign is not None:
+        from .assignment import AssignmentWarning
+
         def fold_bank(train):
-            refit = reassign(bank.events[~train])
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", AssignmentWarning)
+                refit = reassign(bank.events[~train])
+            refit_warnings.extend(str(w.message) for w in caught if issubclass(w.category, AssignmentWarning))
             ev = refit.events
             label = dict(zip(ev["event"].values.astype(str),
                              np.where(ev["unassigned"].values, None, ev["assigned_mode"].values.astype(str))))
-            return observation_bank(raw_bank, refit, sd), [label.get(str(e)) for e in bank.events]
+            fold_sd = _recording_sd(refit, recording_sd)
+            fold_sds.append(fold_sd)
+            return observation_bank(raw_bank, refit, fold_sd), [label.get(str(e)) for e in bank.events]
     cv = cross_validate(bank, um, obs, folds, frequency=f, frequency_sd=frequency_sd, seed=seed,
                         pseudocount=pseudocount, fold_bank=fold_bank, reference=reference_theta)
     held, held_raw = cv.held_out, cv.raw
@@ -481,6 +496,13 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     if seen is not None:
         notes.append(seen + ("; in the cross-validation each fold's runs are labelled by the assignment refitted "
                              "to its training events" if fold_bank is not None else ""))
+    if fold_bank is not None:
+        if recording_sd is None and fold_sds:
+            notes.append(f"recording scatter of the observation model: {sd:.2f} Hz, the assigned events' pooled "
+                         f"scatter about their lines (the folds' refits: {min(fold_sds):.2f}-{max(fold_sds):.2f} Hz)")
+        first = f" (the first: {refit_warnings[0]})" if refit_warnings else ""
+        notes.append(f"the {n_splits} fold refits of the assignment raised {len(refit_warnings)} assignment "
+                     f"warning(s){first}")
     if pseudocount is not None:
         from .scoring import log_loss
         raw_ll = log_loss(np.array(obs, dtype=object), class_matrix(held_raw, classes), classes)
@@ -625,7 +647,8 @@ def calibration_summary(res: CalibrationResult, synthetic: bool = False, forward
                          "posterior intervals above are indicative only; run longer chains (more steps) before "
                          "quoting them.")
     ess = res.held_out.ess
-    lines += [f"Importance sampling: Kish ESS of the held-out predictions {np.percentile(ess, 5):.1f} / "
+    lines += [f"Importance sampling: Kish ESS of the held-out predictions' recorded outcome (the draws "
+              f"their mode probabilities rest on, the Monte Carlo shrinkage's count) {np.percentile(ess, 5):.1f} / "
               f"{np.median(ess):.1f} / {np.percentile(ess, 95):.1f} (5 % / median / 95 %) of {res.bank.n_samples} "
               "samples per event."]
     if res.ess_broad is not None and res.ess_final is not None and res.bank.log_proposal is not None:

@@ -7,7 +7,8 @@ Likelihood.  For event i with assigned mode y_i and measured frequency f_i (:cla
 (the run bank's importance weights and creepage quadrature, :mod:`.runbank`); without frequencies (or
 ``frequency_sd=None``) the normal factor is left out.  On an observation bank (:func:`.runbank.observation_bank`:
 the runs seen through the campaign's assignment) the indicator becomes the run's probability of the label y_i (the
-campaign's decision rule at the run's frequency), and the likelihood is conditioned on a recorded event (the run
+campaign's decision rule at the run's frequency recorded with the campaign's measurement scatter, bounded by
+``assignment.recording_scatter``; not sigma_f), and the likelihood is conditioned on a recorded event (the run
 squeals and its frequency is assigned), dividing by ``1 - P(stable) - P(unassigned)``.  With sigma_f a kernel
 bandwidth over 64-128 Monte Carlo runs rather than a recording scatter, ``L_i`` is an approximate-Bayesian kernel on
 the summary (label, frequency): a run counts where its label is the event's and its frequency near the event's.
@@ -705,13 +706,13 @@ def shrink_to_campaign(pred: Predictive, pseudocount: float = 1.0, share=None) -
     ``P'_im = (n_i P_im + a pi_m) / (n_i + a)`` with ``n_i`` the event's Kish ESS, ``a`` the pseudocount and
     ``pi_m`` the model's campaign share (default the mean of ``P_im`` over the events): the posterior mean of the
     event's mode probabilities under a Dirichlet prior of strength ``a`` centred on the campaign share, with the
-    event's Kish ESS over all its input samples standing for its number of draws (Gelman et al., *Bayesian Data
-    Analysis*, 3rd ed., Sec. 3.4; for an event most of whose runs are stable or unassigned it overstates the draws
-    of the recorded outcome, so such an event is shrunk too little).  A mode that no weighted sample of the event
-    produces but other events' samples do gets a probability of order ``a pi_m / n_i`` instead of 0 -- the raw
-    estimate's 0 is Monte Carlo error, not the model excluding the mode; a mode no sample of any event produces
-    stays at 0.  The calibrated model's predictions use it with ``a = 1`` (:data:`MC_PSEUDOCOUNT`); it uses no
-    observed mode.
+    event's Kish ESS standing for its number of draws (Gelman et al., *Bayesian Data Analysis*, 3rd ed., Sec. 3.4);
+    conditioned on a recorded squeal that is the ESS of the recorded outcome (:func:`.runbank.predictive`), so an
+    event most of whose runs are stable or unassigned, resting on few recorded draws, is shrunk more.  A mode
+    that no weighted sample of the event produces but other events' samples do gets a probability of order
+    ``a pi_m / n_i`` instead of 0 -- the raw estimate's 0 is Monte Carlo error, not the model excluding the mode;
+    a mode no sample of any event produces stays at 0.  The calibrated model's predictions use it with ``a = 1``
+    (:data:`MC_PSEUDOCOUNT`); it uses no observed mode.
 
     Parameters
     ----------

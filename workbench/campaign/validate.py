@@ -785,11 +785,10 @@ class ValidationResult:
 
 
 def _reassign(selected: SelectResult, assigned: AssignResult):
-    """``reassign(ids)``: the assignment step's fit without the events ``ids`` (warnings of the refits ignored)."""
+    """``reassign(ids)``: the assignment step's fit without the events ``ids`` (its warnings are raised; the
+    calibration counts them in its notes)."""
     def reassign(ids):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", AssignmentWarning)
-            return _assign(selected, assigned.fe_slopes, leave_out=ids)
+        return _assign(selected, assigned.fe_slopes, leave_out=ids)
     return reassign
 
 
