@@ -496,10 +496,11 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
     if seen is not None:
         notes.append(seen + ("; in the cross-validation each fold's runs are labelled by the assignment refitted "
                              "to its training events" if fold_bank is not None else ""))
+    if seen is not None and recording_sd is None:
+        folds_sd = f" (the folds' refits: {min(fold_sds):.2f}-{max(fold_sds):.2f} Hz)" if fold_sds else ""
+        notes.append(f"recording scatter of the observation model: {sd:.2f} Hz, the assigned events' pooled "
+                     f"scatter about their lines{folds_sd}")
     if fold_bank is not None:
-        if recording_sd is None and fold_sds:
-            notes.append(f"recording scatter of the observation model: {sd:.2f} Hz, the assigned events' pooled "
-                         f"scatter about their lines (the folds' refits: {min(fold_sds):.2f}-{max(fold_sds):.2f} Hz)")
         first = f" (the first: {refit_warnings[0]})" if refit_warnings else ""
         notes.append(f"the {n_splits} fold refits of the assignment raised {len(refit_warnings)} assignment "
                      f"warning(s){first}")
