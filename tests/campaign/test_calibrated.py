@@ -29,6 +29,21 @@ def test_validate_rejects_bad_uncertainty(tmp_path, capsys):
     assert main(["validate", "--uncertainty", str(bad), "--out", str(tmp_path / "o")]) == 2
 
 
+@pytest.mark.parametrize("command", ["calibrate", "validate"])
+@pytest.mark.parametrize("value", ["-1", "nan", "inf", "3 Hz"])
+def test_bad_recording_sd_exits_2_before_work(tmp_path, capsys, command, value):
+    """--recording-sd is a measurement scatter [Hz]: a negative, NaN, infinite or non-numeric value is refused
+    with the option named, before any work and without writing the output directory."""
+    events = datasets.path("synthetic/model_campaign_events.csv")
+    try:
+        rc = main([command, "--events", str(events), "--recording-sd", value, "--out", str(tmp_path / "o")])
+    except SystemExit as exc:                 # argparse refuses a non-number itself (exit 2)
+        rc = exc.code
+    err = capsys.readouterr().err
+    assert rc == 2 and "--recording-sd" in err and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
+
+
 @pytest.mark.slow
 def test_calibrate_step_small(tmp_path, monkeypatch):
     """40 model-generated events, 16 samples, no MCMC: the files, a finite posterior table inside the bounds, the

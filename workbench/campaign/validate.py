@@ -795,7 +795,8 @@ def _reassign(selected: SelectResult, assigned: AssignResult):
 def calibration_step(selected: SelectResult, scored: ScoreResult, *, assigned: AssignResult | None = None,
                      uncertainty=None, n_samples: int = 64,
                      scheduler="threads", mcmc: bool = True, n_boot: int = 1000, n_permutations: int = 999,
-                     seed: int = 0, cache: bool = True, targeted: bool = False, reference_theta=None):
+                     seed: int = 0, cache: bool = True, targeted: bool = False, reference_theta=None,
+                     recording_sd: float | None = None):
     """Step 6b: calibrate the uncertainty model to the scored events (:func:`.calibrated.calibrate_step`).
 
     The forward model's class probabilities of the score step are the comparison row ``forward``; the folds,
@@ -830,6 +831,9 @@ def calibration_step(selected: SelectResult, scored: ScoreResult, *, assigned: A
         Add the targeted second run bank (:func:`.calibrated.calibrate_step`).
     reference_theta : array_like, optional
         Known hyperparameters (a model-generated campaign's truth), scored as the row ``true hyperparameters``.
+    recording_sd : float, optional
+        sd [Hz] of the campaign's frequency measurement for the observation model (default: the campaign's own
+        bound, :func:`.assignment.recording_scatter`).
 
     Returns
     -------
@@ -850,7 +854,7 @@ def calibration_step(selected: SelectResult, scored: ScoreResult, *, assigned: A
                           n_permutations=n_permutations, cache=cache, targeted=targeted,
                           assignment=None if assigned is None else assigned.assignment,
                           reassign=None if assigned is None else _reassign(selected, assigned),
-                          reference_theta=reference_theta)
+                          reference_theta=reference_theta, recording_sd=recording_sd)
 
 
 def write_step(result: ValidationResult, out, wheel_loads=None) -> tuple[Path, ...]:
@@ -887,7 +891,7 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str |
              fe_slopes: bool = True, n_boot: int = 1000, n_permutations: int = 999, seed: int = 0,
              progress: bool = True, on_bad: str = "warn", calibrate: bool = True, uncertainty=None,
              n_samples: int = 64, mcmc: bool = True, cache: bool = True, wheel_modes=None,
-             targeted: bool = False) -> ValidationResult:
+             targeted: bool = False, recording_sd: float | None = None) -> ValidationResult:
     """Validate the squeal model against a field campaign: the steps of the module doc, composed.
 
     Parameters
@@ -945,6 +949,8 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str |
     targeted : bool
         The calibration adds a targeted second run bank (:func:`.calibrated.calibrate_step`; a second bank's
         cost).
+    recording_sd : float, optional
+        The calibration's recorded-frequency scatter [Hz] (:func:`calibration_step`; default the campaign's bound).
 
     Returns
     -------
@@ -981,7 +987,7 @@ def validate(events=None, *, wheel_type: str = "A", out=None, modal_model: str |
     if calibrate:
         cal = calibration_step(selected, scored, assigned=assigned, uncertainty=uncertainty, n_samples=n_samples,
                                scheduler=scheduler, mcmc=mcmc, n_boot=n_boot, n_permutations=n_permutations,
-                               seed=seed, cache=cache, targeted=targeted)
+                               seed=seed, cache=cache, targeted=targeted, recording_sd=recording_sd)
         result = replace(result, calibration=cal)
     if out is not None:
         result = replace(result, files=write_step(result, out, wheel_loads))

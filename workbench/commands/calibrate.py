@@ -39,6 +39,24 @@ def add_calibration_options(p, *, on_by_default: bool) -> None:
                    help="after a first fit, run a second run bank from the posterior-predictive proposal and "
                         "calibrate on both (balance heuristic): a larger effective sample size per event for a "
                         "second bank's cost")
+    p.add_argument("--recording-sd", type=float, default=None, metavar="HZ",
+                   help="sd [Hz] of the campaign's frequency measurement, with which the model's squeal is "
+                        "recorded and labelled (the observation model); default: the campaign's own bound, the "
+                        "assigned events' pooled scatter about their lines")
+
+
+def check_calibration_options(args) -> None:
+    """Refuse bad calibration option values before any work (OptionError, exit 2).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+    """
+    from ._options import number, work_size
+    work_size("--n-samples", args.n_samples, "resamples")
+    number("--recording-sd", args.recording_sd, low=0.0, unit="Hz",
+           why="a measurement scatter; 0 labels the run at its own frequency")
 
 
 def register(sub) -> None:
@@ -78,7 +96,7 @@ def _run(args) -> int:
     out = check_output_dir(args.out)                 # before any work: exit 2 on a bad path
     work_size("--n-boot", args.n_boot, "resamples")
     work_size("--n-permutations", args.n_permutations, "resamples")
-    work_size("--n-samples", args.n_samples, "resamples")
+    check_calibration_options(args)
     _check_scheduler(args.scheduler)
     events = load_events(args.events)                # DataError -> exit 2
     um = load_uncertainty(args.uncertainty)
@@ -87,7 +105,7 @@ def _run(args) -> int:
         res = validate(events, wheel_type=args.wheel_type, out=None, scheduler=args.scheduler, n_boot=args.n_boot,
                        n_permutations=args.n_permutations, progress=False, calibrate=True, uncertainty=um,
                        n_samples=args.n_samples, mcmc=not args.no_mcmc, cache=not args.no_cache,
-                       targeted=args.targeted)
+                       targeted=args.targeted, recording_sd=args.recording_sd)
         if res.calibration is None:
             raise _NoCalibration()
         files = write_calibration(res.calibration, tmp, synthetic=res.synthetic)

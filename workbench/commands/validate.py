@@ -81,7 +81,8 @@ def check(args):
     work_size("--n-boot", args.n_boot, "resamples")
     work_size("--n-permutations", args.n_permutations, "resamples")
     if not args.no_calibrate:
-        work_size("--n-samples", args.n_samples, "resamples")
+        from .calibrate import check_calibration_options
+        check_calibration_options(args)
     _check_scheduler(args.scheduler)
     dialect = dict(sep=args.sep, decimal=args.decimal)     # a CSV of one's own in another dialect (--sep, --decimal)
     # bad files are refused now, not after the model runs
@@ -142,7 +143,7 @@ def _run(args, out, events, wheel_loads, uncertainty, modal_test=None, wheel_mod
                        on_bad="error" if args.strict else "warn", progress=not args.no_progress,
                        calibrate=not args.no_calibrate, uncertainty=uncertainty, n_samples=args.n_samples,
                        mcmc=not args.no_mcmc, cache=not args.no_cache, wheel_modes=wheel_modes,
-                       targeted=args.targeted)
+                       targeted=args.targeted, recording_sd=args.recording_sd)
     print(headline_text(res))
     print(f"wrote {len(res.files)} files to {args.out} (summary: {args.out / 'summary.md'})")
     return 0
