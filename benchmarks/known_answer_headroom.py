@@ -9,8 +9,10 @@ independent ways:
    their true distributions (no importance weights: the effective sample size is ``--n-samples``), its squeal
    recorded with the generator's own 3 Hz scatter and labelled by the campaign's assignment (the exact observation
    model of the generator), conditioned on a recorded squeal; scored on the campaign's assigned events against the
-   out-of-fold majority baseline.  It knows the truth and is fitted to nothing, so it is an upper bound on what a
-   calibrated model can reach (up to its Monte Carlo error, about (K-1)/(2 n) nats for K labels).
+   out-of-fold majority baseline.  It knows the truth and is fitted to nothing: what a calibrated model can reach
+   from (D, Q), up to its Monte Carlo excess of about (K-1)/(2 n) nats for K labels and n recorded draws (run it at
+   two ``--n-samples`` and extrapolate in 1/n).  It does not use an event's recorded speed (which carries the
+   generator's speed factor): it predicts from (D, Q).
 2. ``scan`` (``--scan``): large campaigns made by the generator at several true hyperparameter sets inside the
    declared ranges, assigned like ``workbench validate`` does; the 5-fold log-loss of the majority baseline and of a
    multinomial logistic on (D, Q, D^2, Q^2, DQ).  The logistic's gain is a lower bound on the covariates'
@@ -52,7 +54,9 @@ def _log_loss(P, y):
 
 
 def _oracle_chunk(args):
-    """Label probabilities (E_c, K + 1) summed over samples and creepage, and the recorded weight (E_c,)."""
+    """Per event of the chunk: the label probabilities (E_c, K + 1) summed over samples and creepage, the sum of the
+    squared recorded shares over the samples (E_c,; for the Kish count of the shrinkage), and the true-mode weights
+    ``{mode: (E_c,)}`` summed likewise."""
     d, w, n_samples, seed, assignment, theta = args
     from workbench import paper
     from workbench.campaign.assignment import label_probabilities
@@ -76,7 +80,9 @@ def _oracle_chunk(args):
     f = ch["dominant_squeal_frequency"].values                      # (E*S, G), NaN where stable
     lab = label_probabilities(assignment, f, np.repeat(d, S)[:, None], gen.SCATTER_HZ)   # (E*S, G, K+1)
     qn = q / q.sum()
-    lab = (lab * qn[None, :, None]).sum(axis=1).reshape(E, S, -1).sum(axis=1)
+    lab = (lab * qn[None, :, None]).sum(axis=1).reshape(E, S, -1)                 # (E, S, K+1)
+    r2 = (lab[:, :, :-1].sum(axis=2) ** 2).sum(axis=1)                             # sum_s r_s^2
+    lab = lab.sum(axis=1)
     from workbench.labels import STABLE, base_mode
     m = ch["dominant_squeal_mode"].values.astype(str)               # (E*S, G)
     true = {}                                                       # true base mode -> (E,) weight
@@ -84,7 +90,7 @@ def _oracle_chunk(args):
         if name != STABLE:
             true.setdefault(base_mode(name), np.zeros(E))
             true[base_mode(name)] += ((m == name) * qn[None, :]).sum(axis=1).reshape(E, S).sum(axis=1)
-    return lab, true
+    return lab, r2, true
 
 
 def oracle(n_samples: int, chunk: int = 10) -> None:
@@ -111,17 +117,19 @@ def oracle(n_samples: int, chunk: int = 10) -> None:
     with ProcessPoolExecutor(max_workers=min(2, os.cpu_count() or 1)) as ex:
         parts = list(ex.map(_oracle_chunk, jobs))
     acc = np.concatenate([p[0] for p in parts])
-    names = sorted({k for p in parts for k in p[1]})
-    true = np.concatenate([np.column_stack([p[1].get(k, np.zeros(len(p[0]))) for k in names]) for p in parts])
-    true /= true.sum(axis=1, keepdims=True)
+    r2 = np.concatenate([p[1] for p in parts])
+    names = sorted({k for p in parts for k in p[2]})
+    true = np.concatenate([np.column_stack([p[2].get(k, np.zeros(len(p[0]))) for k in names]) for p in parts])
+    true /= np.maximum(true.sum(axis=1, keepdims=True), 1e-300)
     file_modes = sc["mode_in_file"].astype(str).to_numpy()
     print("true modes (before the assignment): campaign share vs the oracle's mean P(mode | squeal)")
     for k in names:
         print(f"  {k}: {np.mean(file_modes == k):.3f} vs {true[:, names.index(k)].mean():.3f}")
     recorded = acc[:, :len(modes)].sum(axis=1)
+    print(f"events with no recorded draw: {int((recorded <= 0).sum())}")
     P = np.zeros((d.size, len(classes)))
     for j, c in enumerate(classes):
-        P[:, j] = acc[:, modes.index(c)] / recorded
+        P[:, j] = acc[:, modes.index(c)] / np.maximum(recorded, 1e-300)
     y = np.array([classes.index(c) for c in y_lab])
     print("assigned labels: campaign share vs the oracle's mean P(label | recorded)")
     for j, c in enumerate(classes):
@@ -129,8 +137,8 @@ def oracle(n_samples: int, chunk: int = 10) -> None:
     maj = majority_baseline(y_lab, classes).probabilities
     print(f"  raw oracle log-loss {_log_loss(P, y):.3f} (Monte Carlo zeros at the 1e-15 floor: "
           f"{int((P[np.arange(y.size), y] == 0).sum())} events)")
-    n = recorded[:, None]          # expected recorded draws of the event: the Dirichlet shrinkage of the calibrated
-    P = (n * P + P.mean(axis=0)[None, :]) / (n + 1.0)       # predictions (a = 1 towards the campaign share)
+    n = (recorded ** 2 / np.maximum(r2, 1e-300))[:, None]   # Kish count of the recorded outcome, as the calibrated
+    P = (n * P + P.mean(axis=0)[None, :]) / (n + 1.0)       # predictions shrink (a = 1 towards the campaign share)
     lo, lm = _log_loss(P, y), _log_loss(maj, y)
     li = -np.log(np.clip(P[np.arange(y.size), y], 1e-15, 1)) + np.log(np.clip(maj[np.arange(y.size), y], 1e-15, 1))
     idx = np.random.default_rng(0).integers(0, y.size, size=(2000, y.size))

@@ -224,7 +224,7 @@ def test_label_frequencies_reproduces_the_decisions(shipped, shipped_fit):
 
 
 def test_recording_scatter_bounds_the_measurement_scatter(shipped, shipped_fit):
-    """The observation model's recorded-frequency scatter is the assigned events' pooled scatter about their lines.
+    """The observation model's recorded-frequency scatter is the pooled fitted sd of the events' lines.
     The shipped campaign's generator scatters every frequency by 3 Hz (data/synthetic/generate.py) about its line:
     the bound is that 3 Hz within the sampling error of ~300 events and the MAP prior (a real expectation), and at
     it a squeal exactly on the (2,C) line is labelled (2,C), as every event on it was (with 25 Hz, the likelihood's
@@ -238,3 +238,16 @@ def test_recording_scatter_bounds_the_measurement_scatter(shipped, shipped_fit):
     k = list(shipped_fit.components["mode"]).index("(2,C)")
     assert label_probabilities(shipped_fit, on_line, d, s)[k] > 0.95
     assert label_probabilities(shipped_fit, on_line, d, 25.0)[k] < 0.6
+
+
+def test_recording_scatter_refuses_what_it_cannot_bound(shipped_fit):
+    """No assigned event, or components without the fitted sd: a ModelError naming the assignment."""
+    import dataclasses
+
+    from workbench.campaign.assignment import recording_scatter
+    comp = shipped_fit.components.copy()
+    comp["n_assigned"] = 0
+    with pytest.raises(ModelError, match="no event is assigned"):
+        recording_scatter(dataclasses.replace(shipped_fit, components=comp))
+    with pytest.raises(ModelError, match="n_assigned"):
+        recording_scatter(dataclasses.replace(shipped_fit, components=comp.drop(columns=["n_assigned"])))

@@ -130,3 +130,23 @@ def test_known_answer_through_the_assignment(tmp_path, monkeypatch):
         assert ll.loc[f"model - {base}", "ci_low"] <= 0.0
     assert any(n.startswith("observation model") for n in cal.notes)
     assert any(n.startswith("the 5 fold refits of the assignment raised") for n in cal.notes)
+
+
+@pytest.mark.parametrize("value", [-1.0, float("nan"), "x"])
+def test_calibrate_step_refuses_a_bad_recording_sd_before_the_bank(value, monkeypatch):
+    """The API refuses a bad recording_sd with a ModelError naming it, before any model run."""
+    from workbench.campaign import calibrated
+    from workbench.errors import ModelError
+
+    def no_bank(*a, **k):
+        raise AssertionError("the run bank was started")
+    monkeypatch.setattr(calibrated, "build_run_bank", no_bank)
+    from workbench.campaign.validate import validate
+    res = validate(datasets.path("synthetic/model_campaign_events.csv"), progress=False, calibrate=False,
+                   n_boot=10, n_permutations=9)
+    sc = res.scored.scored
+    pos = {e: i for i, e in enumerate(res.selected.ids)}
+    ev = res.selected.events.isel(event=[pos[e] for e in sc["event_id"].astype(str)])
+    with pytest.raises(ModelError, match="recording_sd"):
+        calibrated.calibrate_step(ev, sc["assigned_mode"].astype(str).tolist(), recording_sd=value,
+                                  assignment=res.assigned.assignment)

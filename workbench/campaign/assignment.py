@@ -635,8 +635,9 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter) -> np.nda
 def recording_scatter(assignment: ModeAssignment) -> float:
     """The recorded-frequency scatter [Hz] of the observation model, bounded from the campaign itself.
 
-    It is the assigned events' pooled scatter about their modes' lines, ``sqrt(sum_k n_k sigma_k^2 / sum_k n_k)``,
-    over the fitted components (``n_k`` events assigned to mode ``k``, ``sigma_k`` its fitted sd).  A recorded
+    It is the pooled fitted sd of the lines the events are assigned to, ``sqrt(sum_k n_k sigma_k^2 / sum_k n_k)``
+    (``n_k`` events assigned to mode ``k``, ``sigma_k`` its MAP sd: fitted to the soft responsibilities, with the
+    assignment's weak prior on it).  A recorded
     frequency cannot scatter about its squeal frequency more than the recorded frequencies scatter about their
     line: that scatter holds the measurement error plus the spread of the squeal itself from wheel to wheel.  So
     this is an upper bound of the measurement scatter.  A scatter above it would contradict the events: their own
@@ -660,6 +661,9 @@ def recording_scatter(assignment: ModeAssignment) -> float:
         No event is assigned.
     """
     comp = assignment.components
+    if not {"n_assigned", "sigma [Hz]"} <= set(comp.columns):
+        raise ModelError("assignment", "its components lack n_assigned or sigma [Hz] (made by an older version or "
+                                       "by hand); rerun assign_modes")
     n = comp["n_assigned"].to_numpy(float)
     if not n.sum() > 0:
         raise ModelError("assignment", "no event is assigned: the recording scatter cannot be bounded")

@@ -199,9 +199,18 @@ def mass_needed(bank: RunBank, mode: str, events: np.ndarray, factors=(1.0, 0.5,
 
 
 def _recording_sd(assignment, recording_sd) -> float:
-    """The observation model's recorded-frequency scatter [Hz]: the given one, else the assignment's bound."""
+    """The observation model's recorded-frequency scatter [Hz]: the given one (a number >= 0), else the
+    assignment's bound."""
     from .assignment import recording_scatter
-    return recording_scatter(assignment) if recording_sd is None else float(recording_sd)
+    if recording_sd is None:
+        return recording_scatter(assignment)
+    try:
+        sd = float(recording_sd)
+    except (TypeError, ValueError):
+        sd = float("nan")
+    if not (np.isfinite(sd) and sd >= 0):
+        raise ModelError("recording_sd", f"must be a number >= 0 Hz, got {recording_sd!r}")
+    return sd
 
 
 def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top: int = 4) -> str:
@@ -343,8 +352,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         raw estimate's Monte Carlo 0.  None: the raw importance-sampling estimates.
     recording_sd : float, optional
         sd [Hz] of a recorded squeal frequency about the run's: the observation model's label probabilities
-        (:func:`.runbank.observation_bank`).  Default: the campaign's own bound, the assigned events' pooled
-        scatter about their lines (:func:`.assignment.recording_scatter`), of the full assignment for the fit and of
+        (:func:`.runbank.observation_bank`).  Default: the campaign's own bound, the pooled fitted sd of the lines
+        the events are assigned to (:func:`.assignment.recording_scatter`), of the full assignment for the fit and of
         each fold's refit in the cross-validation.  The likelihood's sigma_f (``frequency_sd``) is the model's
         frequency misfit and does not enter the labels (docs/architecture.md, pitfalls).
     reassign : callable, optional
@@ -371,6 +380,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         counts = pd.Series(obs).value_counts()
         classes = tuple(counts.index) + (OTHER, STABLE)
     classes = tuple(classes)
+    if recording_sd is not None:
+        _recording_sd(None, recording_sd)            # a bad value is refused before the run bank
     bank = build_run_bank(events, um, n_samples=n_samples, seed=seed, scheduler=scheduler, cache=cache)
     t["run bank"] = time.perf_counter() - t0
     f = None if frequency is None else np.asarray(frequency, float)
@@ -431,7 +442,11 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", AssignmentWarning)
                 refit = reassign(bank.events[~train])
-            refit_warnings.extend(str(w.message) for w in caught if issubclass(w.category, AssignmentWarning))
+            for w in caught:                         # the assignment's own are counted, any other passes on
+                if issubclass(w.category, AssignmentWarning):
+                    refit_warnings.append(str(w.message))
+                else:
+                    warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
             ev = refit.events
             label = dict(zip(ev["event"].values.astype(str),
                              np.where(ev["unassigned"].values, None, ev["assigned_mode"].values.astype(str))))
@@ -498,8 +513,8 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
                              "to its training events" if fold_bank is not None else ""))
     if seen is not None and recording_sd is None:
         folds_sd = f" (the folds' refits: {min(fold_sds):.2f}-{max(fold_sds):.2f} Hz)" if fold_sds else ""
-        notes.append(f"recording scatter of the observation model: {sd:.2f} Hz, the assigned events' pooled "
-                     f"scatter about their lines{folds_sd}")
+        notes.append(f"recording scatter of the observation model: {sd:.2f} Hz, the pooled fitted sd of the lines "
+                     f"the events are assigned to{folds_sd}")
     if fold_bank is not None:
         first = f" (the first: {refit_warnings[0]})" if refit_warnings else ""
         notes.append(f"the {n_splits} fold refits of the assignment raised {len(refit_warnings)} assignment "

@@ -689,7 +689,8 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta, given_squeal: bool
         an event that no sample makes a recorded squeal, which keeps its probabilities.  The ESS is then that of
         the recorded outcome: the Kish ESS of ``w_s r_s`` with ``r_s`` the sample's recorded share, since
         ``P(m | recorded) = sum_s (w_s r_s) (h_sm / r_s) / sum_s w_s r_s`` is a self-normalised estimate with those
-        weights (an event most of whose weighted runs are stable rests on few recorded draws).
+        weights (an event most of whose weighted runs are stable rests on few recorded draws; one that no sample
+        records has ESS 0, so the Monte Carlo shrinkage gives it the campaign share).
 
     Returns
     -------
@@ -731,7 +732,5 @@ def predictive(bank: RunBank, model: UncertaintyModel, theta, given_squeal: bool
         for k in gone:
             P[ok, k] = 0.0
             se[ok, k] = 0.0
-        wr = w * h[:, :, keep].sum(axis=2)
-        ess = np.where(ok, kish_ess(np.where(ok[:, None], wr, 1.0)), kish_ess(w))
-        return Predictive(bank.modes, P, se, ess, mf, theta)
+        return Predictive(bank.modes, P, se, kish_ess(w * h[:, :, keep].sum(axis=2)), mf, theta)
     return Predictive(bank.modes, P, se, kish_ess(w), mf, theta)

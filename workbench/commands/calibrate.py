@@ -42,7 +42,7 @@ def add_calibration_options(p, *, on_by_default: bool) -> None:
     p.add_argument("--recording-sd", type=float, default=None, metavar="HZ",
                    help="sd [Hz] of the campaign's frequency measurement, with which the model's squeal is "
                         "recorded and labelled (the observation model); default: the campaign's own bound, the "
-                        "assigned events' pooled scatter about their lines")
+                        "pooled fitted sd of the lines the events are assigned to")
 
 
 def check_calibration_options(args) -> None:
