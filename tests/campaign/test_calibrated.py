@@ -105,7 +105,7 @@ def test_known_answer_through_the_assignment(tmp_path, monkeypatch):
     calibrated model is not significantly worse than either baseline (the paired interval of the difference reaches
     0 or below; before the observation model it was +0.61 [+0.2, +1.4] nats worse).  Beating them significantly is
     not expected: on this campaign's assigned labels the model at the truth itself, with 128 direct draws per
-    event, scores 0.556 nats on the non-singleton events against the majority's 0.565
+    event, scores 0.560 nats on the non-singleton events against the majority's 0.565
     (benchmarks/known_answer_headroom.py).  (Accuracy
     cannot beat the majority on a campaign of this model: it makes (2,C) the most probable mode of almost every
     event; docs/architecture.md.)"""
