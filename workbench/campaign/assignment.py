@@ -671,13 +671,14 @@ def recording_scatter(assignment: ModeAssignment) -> float:
     return float(np.sqrt((n * s ** 2).sum() / n.sum()))
 
 
-def _sd(frequency_sd) -> float:
+def _sd(value, name: str = "frequency_sd") -> float:
+    """A frequency scatter [Hz]: a number >= 0, else a ModelError naming ``name``."""
     try:
-        sd = float(frequency_sd)
+        sd = float(value)
     except (TypeError, ValueError):
         sd = float("nan")
     if not (np.isfinite(sd) and sd >= 0):
-        raise ModelError("frequency_sd", f"must be a number >= 0 Hz, got {frequency_sd!r}")
+        raise ModelError(name, f"must be a number >= 0 Hz, got {value!r}")
     return sd
 
 

@@ -201,16 +201,8 @@ def mass_needed(bank: RunBank, mode: str, events: np.ndarray, factors=(1.0, 0.5,
 def _recording_sd(assignment, recording_sd) -> float:
     """The observation model's recorded-frequency scatter [Hz]: the given one (a number >= 0), else the
     assignment's bound."""
-    from .assignment import recording_scatter
-    if recording_sd is None:
-        return recording_scatter(assignment)
-    try:
-        sd = float(recording_sd)
-    except (TypeError, ValueError):
-        sd = float("nan")
-    if not (np.isfinite(sd) and sd >= 0):
-        raise ModelError("recording_sd", f"must be a number >= 0 Hz, got {recording_sd!r}")
-    return sd
+    from .assignment import _sd, recording_scatter
+    return recording_scatter(assignment) if recording_sd is None else _sd(recording_sd, "recording_sd")
 
 
 def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top: int = 4) -> str:
