@@ -620,15 +620,11 @@ def label_frequencies(assignment: ModeAssignment, frequency, diameter) -> np.nda
     The campaign's mixture weights act as the class prior of the labels.  A model run's squeal is labelled with
     the recorded frequency's scatter by :func:`label_probabilities`.
     """
-    a, b, s2, w, log_u, z_max, p_min, d_ref = _rule_parameters(assignment)
-    f, d = np.broadcast_arrays(np.asarray(frequency, float), np.asarray(diameter, float))
-    shape = f.shape
-    f, x = f.ravel(), (d.ravel() - d_ref) * _MM
-    ok = _finite_cells(f, x)
+    rule, f, x, ok, shape = _rule_cells(assignment, frequency, diameter)
     out = np.full(f.size, "", dtype=object)
     if ok.any():
         labels = np.asarray(assignment.components["mode"].astype(str).tolist() + [UNASSIGNED], dtype=object)
-        out[ok] = labels[_rule_codes(f[ok], x[ok], a, b, s2, w, log_u, z_max, p_min)]
+        out[ok] = labels[_rule_codes(f[ok], x[ok], *rule)]
     return out.reshape(shape)
 
 
@@ -695,11 +691,17 @@ def _rule_parameters(assignment: ModeAssignment):
             float(info["min_probability"]), float(info["reference_diameter"]))
 
 
-def _finite_cells(f, x) -> np.ndarray:
+def _rule_cells(assignment: ModeAssignment, frequency, diameter):
+    """The decision rule's parameters (without the reference diameter) and the broadcast cells: flat frequencies f
+    [Hz], diameter offsets x [mm], the finite-frequency mask and the broadcast shape."""
+    *rule, d_ref = _rule_parameters(assignment)
+    f, d = np.broadcast_arrays(np.asarray(frequency, float), np.asarray(diameter, float))
+    shape = f.shape
+    f, x = f.ravel(), (d.ravel() - d_ref) * _MM
     ok = np.isfinite(f)
     if not np.isfinite(x[ok]).all():
         raise ModelError("diameter", "a squeal frequency has a NaN or infinite diameter: no label can be given")
-    return ok
+    return rule, f, x, ok, shape
 
 
 def _rule_codes(f, x, a, b, s2, w, log_u, z_max, p_min) -> np.ndarray:
@@ -755,16 +757,11 @@ def label_probabilities(assignment: ModeAssignment, frequency, diameter, frequen
     sd = _sd(frequency_sd)
     if not (np.isfinite(step) and step > 0):
         raise ModelError("step", f"must be > 0 Hz, got {step!r}")
-    par = _rule_parameters(assignment)
-    a, b, s2, w, log_u, z_max, p_min, d_ref = par
-    f, d = np.broadcast_arrays(np.asarray(frequency, float), np.asarray(diameter, float))
-    shape = f.shape
-    f, x = f.ravel(), (d.ravel() - d_ref) * _MM
-    ok = _finite_cells(f, x)
-    K = a.size
+    rule, f, x, ok, shape = _rule_cells(assignment, frequency, diameter)
+    K = rule[0].size
     out = np.zeros((f.size, K + 1), np.float32)
     if sd == 0:
-        out[np.flatnonzero(ok), _rule_codes(f[ok], x[ok], *par[:7])] = 1.0
+        out[np.flatnonzero(ok), _rule_codes(f[ok], x[ok], *rule)] = 1.0
         return out.reshape(shape + (K + 1,))
     xs, inv = np.unique(x[ok], return_inverse=True)
     rows_ok = np.flatnonzero(ok)
@@ -772,7 +769,7 @@ def label_probabilities(assignment: ModeAssignment, frequency, diameter, frequen
         rows = rows_ok[inv == j]
         fr = f[rows]
         grid = np.arange(fr.min() - 8 * sd, fr.max() + 8 * sd + step, step)
-        lab = _rule_codes(grid, np.full(grid.size, xj), a, b, s2, w, log_u, z_max, p_min)
+        lab = _rule_codes(grid, np.full(grid.size, xj), *rule)
         cut = np.flatnonzero(np.diff(lab)) + 1                       # first grid point of each new interval
         edges = np.concatenate([[-np.inf], 0.5 * (grid[cut - 1] + grid[cut]), [np.inf]])
         labels = lab[np.concatenate([[0], cut])]                     # label of each interval

@@ -199,10 +199,10 @@ def mass_needed(bank: RunBank, mode: str, events: np.ndarray, factors=(1.0, 0.5,
 
 
 def _recording_sd(assignment, recording_sd) -> float:
-    """The observation model's recorded-frequency scatter [Hz]: the given one (a number >= 0), else the
-    assignment's bound."""
-    from .assignment import _sd, recording_scatter
-    return recording_scatter(assignment) if recording_sd is None else _sd(recording_sd, "recording_sd")
+    """The observation model's recorded-frequency scatter [Hz]: the given one (checked by calibrate_step), else
+    the assignment's bound."""
+    from .assignment import recording_scatter
+    return recording_scatter(assignment) if recording_sd is None else recording_sd
 
 
 def relabel_summary(bank: RunBank, seen: RunBank, frequency_sd: float = 0.0, top: int = 4) -> str:
@@ -372,8 +372,9 @@ def calibrate_step(events, observed, frequency=None, *, model: UncertaintyModel 
         counts = pd.Series(obs).value_counts()
         classes = tuple(counts.index) + (OTHER, STABLE)
     classes = tuple(classes)
-    if recording_sd is not None:
-        _recording_sd(None, recording_sd)            # a bad value is refused before the run bank
+    if recording_sd is not None:                     # a bad value is refused before the run bank
+        from .assignment import _sd
+        recording_sd = _sd(recording_sd, "recording_sd")
     bank = build_run_bank(events, um, n_samples=n_samples, seed=seed, scheduler=scheduler, cache=cache)
     t["run bank"] = time.perf_counter() - t0
     f = None if frequency is None else np.asarray(frequency, float)
